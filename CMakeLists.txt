@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.22)
+project(ilslam VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+option(ILSLAM_NATIVE "Compile with -march=native (not portable)" OFF)
+option(ILSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ILSLAM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+set(ILSLAM_ONNXRUNTIME_DIR "${CMAKE_SOURCE_DIR}/.deps/onnxruntime" CACHE PATH
+    "Folder with include/onnxruntime_cxx_api.h and lib/libonnxruntime.so (scripts/setup.sh fills it)")
+set(ILSLAM_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
+    "The project's shared data (models, TUM reference data) used by tests and benchmarks")
+
+# One set of flags for every target.
+add_library(ilslam_flags INTERFACE)
+target_compile_options(ilslam_flags INTERFACE -Wall -Wextra -Wno-unused-parameter)
+if(ILSLAM_NATIVE)
+  target_compile_options(ilslam_flags INTERFACE -march=native)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d video dnn rgbd line_descriptor)
+find_package(Ceres REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(TBB REQUIRED)
+find_package(Threads REQUIRED)
+
+# ONNX Runtime is optional: the OpenCV DNN detector backend is always built.
+find_path(ONNXRUNTIME_INCLUDE_DIR onnxruntime_cxx_api.h PATHS ${ILSLAM_ONNXRUNTIME_DIR}/include NO_DEFAULT_PATH)
+find_library(ONNXRUNTIME_LIBRARY onnxruntime PATHS ${ILSLAM_ONNXRUNTIME_DIR}/lib NO_DEFAULT_PATH)
+if(ONNXRUNTIME_INCLUDE_DIR AND ONNXRUNTIME_LIBRARY)
+  set(ILSLAM_HAVE_ONNXRUNTIME ON)
+  add_library(onnxruntime::onnxruntime SHARED IMPORTED)
+  set_target_properties(onnxruntime::onnxruntime PROPERTIES
+    IMPORTED_LOCATION ${ONNXRUNTIME_LIBRARY}
+    INTERFACE_INCLUDE_DIRECTORIES ${ONNXRUNTIME_INCLUDE_DIR})
+  message(STATUS "ONNX Runtime: ${ONNXRUNTIME_LIBRARY}")
+else()
+  set(ILSLAM_HAVE_ONNXRUNTIME OFF)
+  message(STATUS "ONNX Runtime: not found (OpenCV DNN backend only)")
+endif()
+
+add_subdirectory(src)
+add_subdirectory(apps)
+if(ILSLAM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ILSLAM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,8 @@
+add_executable(ilslam_cli
+  main.cpp
+  cmd_associate.cpp
+  cmd_eval.cpp
+)
+set_target_properties(ilslam_cli PROPERTIES OUTPUT_NAME ilslam)
+target_include_directories(ilslam_cli PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(ilslam_cli PRIVATE ilslam CLI11::CLI11)

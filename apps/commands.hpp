@@ -1,0 +1,10 @@
+#pragma once
+// Each subcommand of the `ilslam` program lives in its own file and registers itself here.
+#include <CLI/CLI.hpp>
+
+namespace ilslam::cli {
+
+void addAssociateCommand(CLI::App& app);
+void addEvalCommand(CLI::App& app);
+
+}  // namespace ilslam::cli

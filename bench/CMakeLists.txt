@@ -1,0 +1,3 @@
+add_executable(bench_eval bench_eval.cpp)
+target_include_directories(bench_eval PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(bench_eval PRIVATE ilslam benchmark::benchmark)

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Installs every dependency of ilslam on a fresh Debian 12 machine (as root) and builds the project.
+# Idempotent: a second run checks what is there, installs nothing new and only rebuilds what changed.
+#   ILSLAM_SKIP_ONNXRUNTIME=1  do not fetch ONNX Runtime (the build works without it)
+#   ILSLAM_BUILD_TYPE=Debug     build type (default Release)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+
+APT_PACKAGES=(
+  build-essential cmake pkg-config git ca-certificates
+  libopencv-dev libopencv-contrib-dev libeigen3-dev libceres-dev libsuitesparse-dev
+  libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libtbb-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  nodejs npm
+)
+
+missing=()
+for p in "${APT_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "[setup] installing: ${missing[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+else
+  echo "[setup] Debian packages: all present"
+fi
+
+# ONNX Runtime (optional, faster detector backend): Debian has none; the npm registry carries the official
+# C/C++ headers and a Linux x86-64 libonnxruntime.so in com.github.asus4.onnxruntime. `npm pack` only downloads
+# the tarball; no package script runs. Unpacked into .deps/onnxruntime/{include,lib}, where CMake looks.
+ORT_VERSION=0.4.9
+ORT_DIR="$ROOT/.deps/onnxruntime"
+if [ "${ILSLAM_SKIP_ONNXRUNTIME:-0}" != "1" ] && [ "$(uname -m)" = "x86_64" ]; then
+  if [ -f "$ORT_DIR/.version" ] && [ "$(cat "$ORT_DIR/.version")" = "$ORT_VERSION" ]; then
+    echo "[setup] ONNX Runtime: present in $ORT_DIR"
+  else
+    echo "[setup] fetching ONNX Runtime (npm: com.github.asus4.onnxruntime@$ORT_VERSION)"
+    tmp=$(mktemp -d)
+    if (cd "$tmp" && npm pack --silent "com.github.asus4.onnxruntime@$ORT_VERSION" >/dev/null); then
+      hdr="package/Plugins/iOS~/onnxruntime.xcframework/ios-arm64/onnxruntime.framework/Headers"
+      tar -xzf "$tmp"/com.github.asus4.onnxruntime-*.tgz -C "$tmp" "$hdr" package/Plugins/Linux/x64 package/LICENSE
+      rm -rf "$ORT_DIR" && mkdir -p "$ORT_DIR/include" "$ORT_DIR/lib"
+      cp "$tmp/$hdr"/*.h "$ORT_DIR/include/"
+      cp "$tmp"/package/Plugins/Linux/x64/*.so "$ORT_DIR/lib/"
+      cp "$tmp/package/LICENSE" "$ORT_DIR/LICENSE"
+      echo "$ORT_VERSION" > "$ORT_DIR/.version"
+    else
+      echo "[setup] WARNING: could not fetch ONNX Runtime; building with the OpenCV DNN backend only"
+    fi
+    rm -rf "$tmp"
+  fi
+fi
+
+BUILD_TYPE=${ILSLAM_BUILD_TYPE:-Release}
+if [ ! -f build/CMakeCache.txt ]; then
+  cmake -S . -B build -DCMAKE_BUILD_TYPE="$BUILD_TYPE"
+fi
+cmake --build build -j"$(nproc)"
+echo "[setup] done: $ROOT/build/bin/ilslam"

@@ -1,0 +1,49 @@
+#pragma once
+// The pinhole RGB-D camera: intrinsics, radial-tangential distortion (OpenCV's k1 k2 p1 p2 k3) and the depth
+// scale, from a TUM preset or a YAML settings file.
+#include <Eigen/Core>
+#include <array>
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace ilslam {
+
+struct PinholeCamera {
+  std::string name = "custom";
+  int width = 640;
+  int height = 480;
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  std::array<double, 5> distortion{0, 0, 0, 0, 0};  // k1 k2 p1 p2 k3
+  double depth_factor = 5000.0;                     // depth PNG value per metre
+
+  bool distorted() const;
+  cv::Mat cameraMatrix() const;       // 3x3 CV_64F
+  cv::Mat distortionCoeffs() const;   // 1x5 CV_64F
+  // Pixel (undistorted) of a point in camera coordinates; the point must have z > 0.
+  Eigen::Vector2d project(const Eigen::Vector3d& p) const {
+    return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
+  }
+  // Camera-coordinate point of an undistorted pixel at depth z (metres).
+  Eigen::Vector3d backProject(double u, double v, double z) const {
+    return {(u - cx) * z / fx, (v - cy) * z / fy, z};
+  }
+  // Throws std::invalid_argument naming the first bad value.
+  void validate() const;
+};
+
+// "fr1", "fr2", "fr3" (also "freiburg1"... and "tum1"...): the calibration the TUM RGB-D benchmark publishes
+// for the colour camera of each Kinect. fr3 images are already undistorted. Throws std::invalid_argument.
+PinholeCamera tumCameraPreset(const std::string& name);
+
+// Reads a YAML settings file. Two layouts are accepted:
+//  - ours: a `camera:` map with name, width, height, fx, fy, cx, cy, k1, k2, p1, p2, k3, depth_factor;
+//  - ORB-SLAM2/3 TUM settings: flat keys Camera.fx or Camera1.fx (fy, cx, cy, k1, k2, p1, p2, k3), Camera.width
+//    / Camera.height, DepthMapFactor or RGBD.DepthMapFactor; the OpenCV header line `%YAML:1.0` is allowed.
+// Throws InputError naming the file, the line and the key.
+PinholeCamera loadCameraSettings(const std::filesystem::path& file);
+
+// The camera as the `camera:` map of our settings layout (YAML text, loadable by loadCameraSettings).
+std::string cameraSettingsYaml(const PinholeCamera& camera);
+
+}  // namespace ilslam

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(ilslam_tests
+  test_association.cpp
+  test_tum_dataset.cpp
+  test_camera.cpp
+  test_trajectory_io.cpp
+  test_alignment.cpp
+  test_eval_reference.cpp
+  test_cli.cpp
+  helpers/temp_dir.cpp
+)
+target_include_directories(ilslam_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ilslam_tests PRIVATE ilslam GTest::gtest GTest::gtest_main)
+target_compile_definitions(ilslam_tests PRIVATE
+  ILSLAM_SHARED_DIR="${ILSLAM_SHARED_DIR}"
+  ILSLAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  ILSLAM_CLI="$<TARGET_FILE:ilslam_cli>")
+add_dependencies(ilslam_tests ilslam_cli)
+gtest_discover_tests(ilslam_tests DISCOVERY_TIMEOUT 60)

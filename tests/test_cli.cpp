@@ -1,0 +1,100 @@
+// The `ilslam` program as a user runs it: exit codes, output formats, error messages.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+#include "helpers/temp_dir.hpp"
+#include "io/association.hpp"
+
+using namespace ilslam;
+
+namespace {
+std::string cli() { return std::string(ILSLAM_CLI); }
+}  // namespace
+
+TEST(Cli, EvalAteJsonHasExactlyTheDocumentedKeys) {
+  const auto shared = test::sharedDir();
+  if (shared.empty()) GTEST_SKIP() << "../shared not found";
+  const auto root = shared / "tum_reference";
+  std::string out;
+  ASSERT_EQ(test::runCommand(cli() + " eval ate " + (root / "rgbd_dataset_freiburg1_xyz/groundtruth.txt").string() +
+                                 " " + (root / "published/fr1_xyz__rgbdslam__CameraTrajectory.txt").string() +
+                                 " --json",
+                             out),
+            0);
+  const auto j = nlohmann::json::parse(out);
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+  std::sort(keys.begin(), keys.end());
+  EXPECT_EQ(keys, (std::vector<std::string>{"max", "mean", "median", "min", "pairs", "rmse", "std"}));
+  EXPECT_EQ(j["pairs"].get<int>(), 786);
+  EXPECT_NEAR(j["rmse"].get<double>(), 0.013473, 1e-6);
+}
+
+TEST(Cli, EvalRpeJsonAndPlot) {
+  const auto shared = test::sharedDir();
+  if (shared.empty()) GTEST_SKIP() << "../shared not found";
+  const auto root = shared / "tum_reference";
+  test::TempDir dir;
+  const auto svg = dir.path() / "rpe.svg";
+  std::string out;
+  ASSERT_EQ(test::runCommand(cli() + " eval rpe " + (root / "rgbd_dataset_freiburg2_desk/groundtruth.txt").string() +
+                                 " " + (root / "published/fr2_desk__ORB-SLAM__CameraTrajectory.txt").string() +
+                                 " --json --plot " + svg.string(),
+                             out),
+            0);
+  const auto j = nlohmann::json::parse(out);
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+  std::sort(keys.begin(), keys.end());
+  EXPECT_EQ(keys, (std::vector<std::string>{"pairs", "rot_mean", "rot_rmse", "trans_mean", "trans_median",
+                                            "trans_rmse", "trans_std"}));
+  EXPECT_EQ(j["pairs"].get<int>(), 1998);
+  std::ifstream in(svg);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("<svg"), std::string::npos);
+  EXPECT_NE(text.find("<polyline"), std::string::npos);
+}
+
+TEST(Cli, EvalAteTableAndPlot) {
+  const auto shared = test::sharedDir();
+  if (shared.empty()) GTEST_SKIP() << "../shared not found";
+  const auto root = shared / "tum_reference";
+  test::TempDir dir;
+  std::string out;
+  const auto svg = dir.path() / "ate.svg";
+  ASSERT_EQ(test::runCommand(cli() + " eval ate " +
+                                 (root / "rgbd_dataset_freiburg3_walking_xyz/groundtruth.txt").string() + " " +
+                                 (root / "published/walking_xyz__ORB-SLAM__KeyFrameTrajectory.txt").string() +
+                                 " --plot " + svg.string(),
+                             out),
+            0);
+  EXPECT_NE(out.find("95 pose pairs"), std::string::npos) << out;
+  EXPECT_NE(out.find("rmse       0.197323 m"), std::string::npos) << out;
+  EXPECT_TRUE(std::filesystem::exists(svg));
+}
+
+TEST(Cli, AssociatePrintsAssociatePyLines) {
+  test::TempDir dir;
+  const auto rgb = dir.write("rgb.txt", "# rgb\n1.000000 rgb/1.png\n1.033000 rgb/2.png\n2.0 rgb/3.png\n");
+  const auto depth = dir.write("depth.txt", "# depth\n1.004000 depth/1.png\n1.040000 depth/2.png\n");
+  std::string out;
+  ASSERT_EQ(test::runCommand(cli() + " associate " + rgb.string() + " " + depth.string(), out), 0);
+  EXPECT_EQ(out, "1.000000 rgb/1.png 1.004000 depth/1.png\n1.033000 rgb/2.png 1.040000 depth/2.png\n");
+}
+
+TEST(Cli, BadInputGivesAnErrorNamingTheFileAndLine) {
+  test::TempDir dir;
+  const auto gt = dir.write("gt.txt", "1 0 0 0 0 0 0 1\n2 0 0 0 0 0 0 1\n3 0 0 0 0 0 0 1\n");
+  const auto bad = dir.write("est.txt", "1 0 0 0 0 0 0 1\n2 0 0 0 0 0 1\n");
+  std::string out;
+  EXPECT_EQ(test::runCommand(cli() + " eval ate " + gt.string() + " " + bad.string(), out, true), 1);
+  EXPECT_NE(out.find("est.txt:2: expected 8 values"), std::string::npos) << out;
+  EXPECT_NE(test::runCommand(cli() + " eval ate " + gt.string() + " /nonexistent/est.txt", out, true), 0);
+  EXPECT_NE(out.find("/nonexistent/est.txt"), std::string::npos) << out;
+  EXPECT_NE(test::runCommand(cli() + " eval rpe " + gt.string() + " " + gt.string() + " --delta-unit km", out, true),
+            0);
+  EXPECT_NE(test::runCommand(cli() + " frobnicate", out, true), 0);
+}

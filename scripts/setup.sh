@@ -12,8 +12,10 @@ APT_PACKAGES=(
   libopencv-dev libopencv-contrib-dev libeigen3-dev libceres-dev libsuitesparse-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  nodejs npm
 )
+# npm only fetches ONNX Runtime; a machine may already have it from another source (e.g. a nodejs build that
+# bundles npm), in which case Debian's npm package would conflict.
+command -v npm >/dev/null 2>&1 || APT_PACKAGES+=(nodejs npm)
 
 missing=()
 for p in "${APT_PACKAGES[@]}"; do

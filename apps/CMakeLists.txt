@@ -2,6 +2,9 @@ add_executable(ilslam_cli
   main.cpp
   cmd_associate.cpp
   cmd_eval.cpp
+  cmd_sim.cpp
+  progress.cpp
+  shared_paths.cpp
 )
 set_target_properties(ilslam_cli PROPERTIES OUTPUT_NAME ilslam)
 target_include_directories(ilslam_cli PRIVATE ${CMAKE_SOURCE_DIR}/src)

@@ -6,5 +6,6 @@ namespace ilslam::cli {
 
 void addAssociateCommand(CLI::App& app);
 void addEvalCommand(CLI::App& app);
+void addSimCommand(CLI::App& app);
 
 }  // namespace ilslam::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
 
   ilslam::cli::addAssociateCommand(app);
   ilslam::cli::addEvalCommand(app);
+  ilslam::cli::addSimCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -1,5 +1,5 @@
 # The ilslam library: every module of the system. Modules depend only on modules above them:
-# core <- io <- eval (and later feature, dynamic, aware, match, map, track, mapping, loop, optimize, sim).
+# core <- io <- eval <- dynamic <- sim (and later feature, aware, match, map, track, mapping, loop, optimize).
 add_library(ilslam STATIC
   core/logging.cpp
   core/pose.cpp
@@ -14,6 +14,17 @@ add_library(ilslam STATIC
   eval/ate.cpp
   eval/rpe.cpp
   eval/plot_svg.cpp
+  dynamic/detection.cpp
+  dynamic/yolo_v8.cpp
+  sim/random.cpp
+  sim/texture.cpp
+  sim/scene.cpp
+  sim/actors.cpp
+  sim/camera_motion.cpp
+  sim/renderer.cpp
+  sim/sensor.cpp
+  sim/cutouts.cpp
+  sim/sequence.cpp
 )
 target_include_directories(ilslam PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(ilslam

@@ -77,7 +77,12 @@ void writeTrajectory(const std::filesystem::path& file, const Trajectory& trajec
   {
     std::ofstream out(tmp);
     if (!out) throw std::runtime_error(locate(tmp, 0, "cannot open for writing"));
-    if (!comment.empty()) out << "# " << comment << "\n";
+    std::size_t start = 0;
+    while (start < comment.size()) {  // each line of the comment becomes a '#' line
+      const std::size_t end = std::min(comment.find('\n', start), comment.size());
+      out << "# " << comment.substr(start, end - start) << "\n";
+      start = end + 1;
+    }
     out << "# timestamp tx ty tz qx qy qz qw\n";
     for (const auto& p : trajectory) {
       const Eigen::Quaterniond q = p.rotation.normalized();

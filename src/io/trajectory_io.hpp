@@ -15,7 +15,8 @@ namespace ilslam {
 Trajectory readTrajectory(const std::filesystem::path& file, Warnings* warnings = nullptr);
 
 // Writes the trajectory (stamps with 6 decimals, values with 9), through a temporary file renamed at the end, so
-// an existing file is never left half-written. Throws std::runtime_error when the file cannot be written.
+// an existing file is never left half-written. Each line of `comment` is written as a '#' line first.
+// Throws std::runtime_error when the file cannot be written.
 void writeTrajectory(const std::filesystem::path& file, const Trajectory& trajectory,
                      const std::string& comment = "");
 

@@ -1,0 +1,8 @@
+#pragma once
+// Where the project's shared data (detector models, person photos) is found by default: $ILSLAM_SHARED_DIR, else
+// ../shared beside the source tree the program was built in (build/bin/ilslam -> ../../../shared), else ./shared.
+#include <filesystem>
+
+namespace ilslam::cli {
+std::filesystem::path defaultSharedDir();
+}  // namespace ilslam::cli

@@ -1,0 +1,343 @@
+#include "sim/sequence.hpp"
+
+#include <fmt/format.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "io/association.hpp"
+#include "io/errors.hpp"
+#include "io/text_table.hpp"
+#include "io/trajectory_io.hpp"
+#include "sim/cutouts.hpp"
+#include "sim/random.hpp"
+#include "sim/renderer.hpp"
+#include "sim/scene.hpp"
+
+namespace ilslam::sim {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct PresetDef {
+  const char* name;
+  const char* scene;
+  const char* behaviour;
+  const char* motion;
+};
+
+const PresetDef kPresets[] = {
+    {"walking_xyz", "office", "walking", "xyz"},        {"walking_rpy", "office", "walking", "rpy"},
+    {"walking_halfsphere", "office", "walking", "halfsphere"}, {"walking_static", "office", "walking", "static"},
+    {"sitting_xyz", "office", "sitting", "xyz"},        {"sitting_rpy", "office", "sitting", "rpy"},
+    {"sitting_halfsphere", "office", "sitting", "halfsphere"}, {"sitting_static", "office", "sitting", "static"},
+    {"static_xyz", "office", "none", "xyz"},            {"static_rpy", "office", "none", "rpy"},
+    {"static_halfsphere", "office", "none", "halfsphere"}, {"static_static", "office", "none", "static"},
+    {"lowtex_walking", "lowtex", "walking", "xyz"},     {"lowtex_static", "lowtex", "none", "xyz"},
+};
+
+// Stamps are rounded to microseconds, the precision of the TUM files, so that what is written is what was rendered.
+double roundStamp(double t) { return std::round(t * 1e6) / 1e6; }
+
+struct Clock {
+  std::vector<double> rgb, depth;  // absolute stamps
+};
+
+Clock syntheticClock(const SimOptions& o) {
+  Clock c;
+  const int n = static_cast<int>(std::floor(o.seconds * o.rgb_rate_hz));
+  for (int k = 0; k < n; ++k) {
+    const double nominal = o.start_stamp + k / o.rgb_rate_hz;
+    if (k > 0 && uniform01(hash3(o.seed, 0xC10C, 2 * k)) < o.frame_drop_prob) continue;
+    const double jr = o.clock_jitter_s * normal01(hash3(o.seed, 0xC10D, 2 * k));
+    c.rgb.push_back(roundStamp(nominal + jr));
+  }
+  for (int k = 0; k < n; ++k) {
+    const double nominal = o.start_stamp + k / o.rgb_rate_hz + o.depth_offset_s;
+    if (k > 0 && uniform01(hash3(o.seed, 0xC10C, 2 * k + 1)) < o.frame_drop_prob) continue;
+    const double jd = o.clock_jitter_s * normal01(hash3(o.seed, 0xC10D, 2 * k + 1));
+    c.depth.push_back(roundStamp(nominal + jd));
+  }
+  // Jitter must not reorder frames.
+  for (auto* v : {&c.rgb, &c.depth}) {
+    std::sort(v->begin(), v->end());
+    v->erase(std::unique(v->begin(), v->end()), v->end());
+  }
+  return c;
+}
+
+Clock fileClock(const fs::path& file, double seconds) {
+  Clock c;
+  for (const auto& row : readTextTable(file)) {
+    if (row.fields.size() < 4)
+      throw InputError(file, row.line, "expected 't_rgb rgb/x.png t_depth depth/y.png'");
+    c.rgb.push_back(parseNumber(file, row.line, row.fields[0], "the rgb time stamp"));
+    c.depth.push_back(parseNumber(file, row.line, row.fields[2], "the depth time stamp"));
+  }
+  if (c.rgb.empty()) throw InputError(file, 0, "no stamps listed");
+  std::sort(c.rgb.begin(), c.rgb.end());
+  std::sort(c.depth.begin(), c.depth.end());
+  const double end = c.rgb.front() + seconds;
+  c.rgb.erase(std::upper_bound(c.rgb.begin(), c.rgb.end(), end), c.rgb.end());
+  c.depth.erase(std::upper_bound(c.depth.begin(), c.depth.end(), end + 0.02), c.depth.end());
+  return c;
+}
+
+struct RgbFrameResult {
+  std::vector<std::pair<int, cv::Rect>> boxes;  // actor id, box
+  std::vector<double> coverage;                 // per actor id - 1
+};
+
+void writeText(const fs::path& file, const std::string& text) {
+  const fs::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error(locate(tmp, 0, "cannot open for writing"));
+    out << text;
+    if (!out) throw std::runtime_error(locate(tmp, 0, "write failed"));
+  }
+  fs::rename(tmp, file);
+}
+
+void writePng(const fs::path& file, const cv::Mat& img) {
+  if (!cv::imwrite(file.string(), img, {cv::IMWRITE_PNG_COMPRESSION, 1}))
+    throw std::runtime_error(locate(file, 0, "cannot write image"));
+}
+
+std::string stampName(double t) { return fmt::format("{:.6f}.png", t); }
+
+nlohmann::ordered_json settingsJson(const SimOptions& o) {
+  const auto& d = o.depth_sensor;
+  const auto& r = o.rgb_sensor;
+  return {{"scene", o.scene},
+          {"scene_seed", o.scene_seed},
+          {"actors", {{"behaviour", o.actors.behaviour}, {"kind", o.actors.kind}, {"count", o.actors.count}}},
+          {"motion", o.trajectory.empty() ? o.motion : "trajectory"},
+          {"trajectory", o.trajectory.string()},
+          {"clock", o.clock.string()},
+          {"seconds", o.seconds},
+          {"seed", o.seed},
+          {"camera",
+           {{"name", o.camera.name}, {"width", o.camera.width}, {"height", o.camera.height}, {"fx", o.camera.fx},
+            {"fy", o.camera.fy}, {"cx", o.camera.cx}, {"cy", o.camera.cy}, {"depth_factor", o.camera.depth_factor}}},
+          {"clock_model",
+           {{"rgb_rate_hz", o.rgb_rate_hz}, {"jitter_s", o.clock_jitter_s}, {"depth_offset_s", o.depth_offset_s},
+            {"frame_drop_prob", o.frame_drop_prob}, {"groundtruth_rate_hz", o.groundtruth_rate_hz}}},
+          {"hand_jitter", {{"translation_m", o.jitter.translation_m}, {"rotation_deg", o.jitter.rotation_deg}}},
+          {"depth_sensor",
+           {{"enabled", d.enabled}, {"min_depth", d.min_depth}, {"max_depth", d.max_depth},
+            {"baseline_m", d.baseline_m}, {"ir_focal_px", d.ir_focal_px}, {"disparity_sigma_px", d.disparity_sigma_px},
+            {"quantise", d.quantise}, {"subpixel_steps", d.subpixel_steps}, {"edge_jump", d.edge_jump},
+            {"edge_hole_prob", d.edge_hole_prob}, {"dropout_prob", d.dropout_prob},
+            {"dropout_radius", d.dropout_radius}}},
+          {"rgb_sensor",
+           {{"enabled", r.enabled}, {"read_noise", r.read_noise}, {"shot_noise", r.shot_noise},
+            {"exposure_s", r.exposure_s}, {"blur_samples", r.blur_samples}, {"drift_amplitude", r.drift_amplitude},
+            {"drift_period_s", r.drift_period_s}, {"vignetting", r.vignetting}}}};
+}
+
+}  // namespace
+
+std::vector<std::string> presetNames() {
+  std::vector<std::string> n;
+  for (const auto& p : kPresets) n.push_back(p.name);
+  return n;
+}
+
+void applyPreset(const std::string& name, SimOptions& o) {
+  for (const auto& p : kPresets)
+    if (name == p.name) {
+      o.scene = p.scene;
+      o.actors.behaviour = p.behaviour;
+      o.motion = p.motion;
+      return;
+    }
+  std::string known;
+  for (const auto& n : presetNames()) known += (known.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown preset '" + name + "' (known: " + known + ")");
+}
+
+SimResult renderSequence(const SimOptions& o, const fs::path& out, const ProgressCallback& progress) {
+  const auto started = std::chrono::steady_clock::now();
+  if (!(o.seconds > 0)) throw std::invalid_argument("seconds must be positive");
+  if (!(o.rgb_rate_hz > 0) || !(o.groundtruth_rate_hz > 0)) throw std::invalid_argument("rates must be positive");
+  o.camera.validate();
+  SimResult result;
+
+  const Scene scene = makeScene(o.scene, o.scene_seed);
+  const Eigen::Isometry3d start = lookAt(scene.camera_position, scene.look_at);
+
+  // Camera path and clocks.
+  std::unique_ptr<CameraMotion> motion;
+  double seconds = o.seconds;
+  double motion_time_offset = 0;  // camera time = stamp - first rgb stamp + this
+  Clock clock;
+  if (!o.trajectory.empty()) {
+    const Trajectory tr = readTrajectory(o.trajectory);
+    if (tr.size() < 2) throw InputError(o.trajectory, 0, "the camera trajectory needs at least 2 poses");
+    motion = makeTrajectoryMotion(tr, start);
+    const double span = tr.back().timestamp - tr.front().timestamp;
+    if (!o.clock.empty()) {
+      clock = fileClock(o.clock, seconds);
+      // A real clock of the same recording shares the trajectory's time base: keep the two aligned.
+      if (clock.rgb.front() >= tr.front().timestamp && clock.rgb.front() <= tr.back().timestamp)
+        motion_time_offset = clock.rgb.front() - tr.front().timestamp;
+    } else {
+      SimOptions limited = o;
+      limited.seconds = std::min(seconds, span);
+      clock = syntheticClock(limited);
+    }
+    seconds = std::min(seconds, span - motion_time_offset);
+    auto beyond = [&](double s) { return s - clock.rgb.front() + motion_time_offset > span; };
+    clock.rgb.erase(std::remove_if(clock.rgb.begin(), clock.rgb.end(), beyond), clock.rgb.end());
+    clock.depth.erase(std::remove_if(clock.depth.begin(), clock.depth.end(), beyond), clock.depth.end());
+  } else {
+    motion = makeCameraMotion(o.motion, scene.camera_position, scene.look_at, o.jitter, o.seed);
+    clock = o.clock.empty() ? syntheticClock(o) : fileClock(o.clock, seconds);
+  }
+  if (clock.rgb.empty() || clock.depth.empty()) throw std::invalid_argument("the sequence has no frames");
+  const double t0 = clock.rgb.front();
+  auto camTime = [&](double stamp) { return stamp - t0 + motion_time_offset; };
+
+  // People.
+  std::vector<PersonCutout> cutouts;
+  if (o.actors.behaviour == "walking" && o.actors.kind != "articulated" && o.actors.count > 0) {
+    std::error_code ec;
+    if (!o.person_images.empty() && !o.seg_model.empty() && fs::is_directory(o.person_images, ec) &&
+        fs::is_regular_file(o.seg_model, ec)) {
+      cutouts = findPersonCutouts(o.person_images, o.seg_model);
+      if (cutouts.empty()) result.notes.push_back("no whole person found in " + o.person_images.string());
+    } else {
+      result.notes.push_back("person photos or segmentation model not found (" + o.person_images.string() + ", " +
+                             o.seg_model.string() + "): all people are articulated figures");
+    }
+  }
+  const auto actors = makeActors(scene, o.actors, camTime(t0), seconds + 1.0, o.seed, cutouts, &result.billboards);
+
+  fs::create_directories(out / "rgb");
+  fs::create_directories(out / "depth");
+  fs::create_directories(out / "masks");
+
+  auto quadsAt = [&](double t, const Eigen::Vector3d& viewer) {
+    std::vector<Quad> quads = scene.quads;
+    for (const auto& a : actors) a->emit(t, viewer, quads);
+    return quads;
+  };
+
+  const std::size_t n_rgb = clock.rgb.size(), n_depth = clock.depth.size(), total = n_rgb + n_depth;
+  std::vector<RgbFrameResult> rgb_results(n_rgb);
+  std::atomic<std::size_t> done{0};
+  std::mutex progress_mutex;
+  const int threads = o.threads > 0 ? o.threads : static_cast<int>(tbb::info::default_concurrency());
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  tbb::parallel_for(std::size_t(0), total, [&](std::size_t task) {
+    if (task < n_rgb) {
+      const double stamp = clock.rgb[task], t = camTime(stamp);
+      const Eigen::Isometry3d T = motion->pose(t);
+      const auto quads = quadsAt(t, T.translation());
+      const RenderOutput r = render(quads, scene.lights, scene.ambient, T, o.camera);
+      const double half = 0.5 * o.rgb_sensor.exposure_s;
+      const cv::Mat img = rgbSensor(r.colour, r.depth, o.camera, T, motion->pose(t - half), motion->pose(t + half), t,
+                                    o.rgb_sensor, hash3(o.seed, 0x46B, task));
+      writePng(out / "rgb" / stampName(stamp), img);
+      writePng(out / "masks" / stampName(stamp), r.actor);
+      RgbFrameResult& res = rgb_results[task];
+      for (const auto& a : actors) {
+        const cv::Mat m = r.actor == a->id();
+        const int count = cv::countNonZero(m);
+        res.coverage.push_back(static_cast<double>(count) / (r.actor.rows * r.actor.cols));
+        if (count >= 20) res.boxes.emplace_back(a->id(), cv::boundingRect(m));
+      }
+    } else {
+      const std::size_t k = task - n_rgb;
+      const double stamp = clock.depth[k], t = camTime(stamp);
+      const Eigen::Isometry3d T = motion->pose(t);
+      const auto quads = quadsAt(t, T.translation());
+      RenderOptions ro;
+      ro.shade = false;
+      const RenderOutput r = render(quads, scene.lights, scene.ambient, T, o.camera, ro);
+      writePng(out / "depth" / stampName(stamp),
+               depthSensor(r.depth, o.depth_sensor, o.camera.depth_factor, hash3(o.seed, 0xDE9, k)));
+    }
+    const std::size_t d = ++done;
+    if (progress) {
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      progress(d, total);
+    }
+  });
+
+  // Index files in TUM layout.
+  const std::string source = fmt::format("ilslam sim: scene {} actors {} motion {} seed {}", o.scene,
+                                         o.actors.behaviour, o.trajectory.empty() ? o.motion : "trajectory", o.seed);
+  std::string rgb_txt = "# color images\n# file: '" + source + "'\n# timestamp filename\n";
+  std::string depth_txt = "# depth maps\n# file: '" + source + "'\n# timestamp filename\n";
+  for (double s : clock.rgb) rgb_txt += fmt::format("{:.6f} rgb/{}\n", s, stampName(s));
+  for (double s : clock.depth) depth_txt += fmt::format("{:.6f} depth/{}\n", s, stampName(s));
+  writeText(out / "rgb.txt", rgb_txt);
+  writeText(out / "depth.txt", depth_txt);
+
+  std::string assoc;
+  for (auto [i, j] : associateStamps(clock.rgb, clock.depth))
+    assoc += fmt::format("{:.6f} rgb/{} {:.6f} depth/{}\n", clock.rgb[i], stampName(clock.rgb[i]), clock.depth[j],
+                         stampName(clock.depth[j]));
+  writeText(out / "associations.txt", assoc);
+
+  std::string det = "# oracle detections from the renderer: one line per visible person per rgb frame\n"
+                    "# timestamp class_name score x1 y1 x2 y2 (pixels; the box covers x1 <= x < x2, y1 <= y < y2)\n";
+  nlohmann::ordered_json frames = nlohmann::json::array();
+  double coverage_sum = 0;
+  for (std::size_t k = 0; k < n_rgb; ++k) {
+    for (const auto& [id, box] : rgb_results[k].boxes)
+      det += fmt::format("{:.6f} person 1.0 {} {} {} {}\n", clock.rgb[k], box.x, box.y, box.x + box.width,
+                         box.y + box.height);
+    double total_cov = 0;
+    for (double c : rgb_results[k].coverage) total_cov += c;
+    coverage_sum += total_cov;
+    result.max_coverage = std::max(result.max_coverage, total_cov);
+    frames.push_back({{"timestamp", fmt::format("{:.6f}", clock.rgb[k])}, {"coverage", rgb_results[k].coverage}});
+  }
+  writeText(out / "detections.txt", det);
+  result.mean_coverage = coverage_sum / n_rgb;
+
+  // Ground truth at 100 Hz over the whole sequence.
+  Trajectory gt;
+  const double first = std::min(clock.rgb.front(), clock.depth.front()) - 0.05;
+  const double last = std::max(clock.rgb.back(), clock.depth.back()) + 0.05;
+  for (double s = first; s <= last; s += 1.0 / o.groundtruth_rate_hz) {
+    const double stamp = roundStamp(s);
+    gt.push_back(StampedPose::fromIsometry(stamp, motion->pose(camTime(stamp))));
+  }
+  writeTrajectory(out / "groundtruth.txt", gt,
+                  "ground truth trajectory\nfile: '" + source + "'\ncamera-to-world pose of the RGB optical frame");
+
+  nlohmann::ordered_json meta{{"generator", "ilslam sim"},
+                              {"settings", settingsJson(o)},
+                              {"rgb_frames", n_rgb},
+                              {"depth_frames", n_depth},
+                              {"billboard_people", result.billboards},
+                              {"person_sources", nlohmann::json::array()},
+                              {"mean_people_coverage", result.mean_coverage},
+                              {"max_people_coverage", result.max_coverage},
+                              {"notes", result.notes},
+                              {"frames", frames}};
+  for (const auto& c : cutouts) meta["person_sources"].push_back(c.source);
+  writeText(out / "meta.json", meta.dump(1) + "\n");
+
+  result.rgb_frames = n_rgb;
+  result.depth_frames = n_depth;
+  result.groundtruth_poses = gt.size();
+  result.seconds_taken = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return result;
+}
+
+}  // namespace ilslam::sim

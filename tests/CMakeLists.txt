@@ -9,6 +9,8 @@ add_executable(ilslam_tests
   test_alignment.cpp
   test_eval_reference.cpp
   test_cli.cpp
+  test_sim.cpp
+  test_yolo.cpp
   helpers/temp_dir.cpp
 )
 target_include_directories(ilslam_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})

@@ -15,10 +15,13 @@ WalkPath::WalkPath(const StageArea& a, double duration, double start_time, bool 
   Rng rng(seed);
   // Walkers start just outside the stage on one side and cross to the other, again and again: each crossing ends
   // at a random depth; some come close to the camera (large image coverage), some pause or stop halfway and turn.
+  // At the start they are already somewhere on the stage (TUM's walking sequences show people from the first frame).
   const double margin = 0.6;
-  Eigen::Vector2d p(start_left ? a.x_min - margin : a.x_max + margin, rng.uniform(a.y_min, a.y_max));
+  const double mid = 0.5 * (a.x_min + a.x_max), half = 0.5 * (a.x_max - a.x_min);
+  Eigen::Vector2d p(start_left ? mid - rng.uniform(0.2, 0.9) * half : mid + rng.uniform(0.2, 0.9) * half,
+                    rng.uniform(a.y_min, a.y_max));
   bool go_right = start_left;
-  double t = start_time - rng.uniform(0.0, 2.0);  // already on the way at the start
+  double t = start_time;
   while (t < start_time + duration + 1.0) {
     double target_x;
     if (rng.uniform() < 0.25)

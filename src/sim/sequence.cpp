@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -188,15 +189,28 @@ SimResult renderSequence(const SimOptions& o, const fs::path& out, const Progres
     motion = makeTrajectoryMotion(tr, start);
     const double span = tr.back().timestamp - tr.front().timestamp;
     if (!o.clock.empty()) {
-      clock = fileClock(o.clock, seconds);
-      // A real clock of the same recording shares the trajectory's time base: keep the two aligned.
-      if (clock.rgb.front() >= tr.front().timestamp && clock.rgb.front() <= tr.back().timestamp)
-        motion_time_offset = clock.rgb.front() - tr.front().timestamp;
+      clock = fileClock(o.clock, std::numeric_limits<double>::infinity());
+      // A real clock of the same recording shares the trajectory's time base: keep the two aligned, using only
+      // the stamps inside the trajectory's span.
+      const bool overlaps = clock.rgb.back() >= tr.front().timestamp && clock.rgb.front() <= tr.back().timestamp;
+      if (overlaps) {
+        auto outside = [&](double s) { return s < tr.front().timestamp || s > tr.back().timestamp; };
+        clock.rgb.erase(std::remove_if(clock.rgb.begin(), clock.rgb.end(), outside), clock.rgb.end());
+        clock.depth.erase(std::remove_if(clock.depth.begin(), clock.depth.end(), outside), clock.depth.end());
+        if (!clock.rgb.empty()) motion_time_offset = clock.rgb.front() - tr.front().timestamp;
+      }
+      if (!clock.rgb.empty()) {
+        const double end = clock.rgb.front() + seconds;
+        auto late = [&](double s) { return s > end; };
+        clock.rgb.erase(std::remove_if(clock.rgb.begin(), clock.rgb.end(), late), clock.rgb.end());
+        clock.depth.erase(std::remove_if(clock.depth.begin(), clock.depth.end(), late), clock.depth.end());
+      }
     } else {
       SimOptions limited = o;
       limited.seconds = std::min(seconds, span);
       clock = syntheticClock(limited);
     }
+    if (clock.rgb.empty()) throw InputError(o.clock, 0, "no stamp of the clock lies within the trajectory");
     seconds = std::min(seconds, span - motion_time_offset);
     auto beyond = [&](double s) { return s - clock.rgb.front() + motion_time_offset > span; };
     clock.rgb.erase(std::remove_if(clock.rgb.begin(), clock.rgb.end(), beyond), clock.rgb.end());

@@ -98,3 +98,28 @@ TEST(Cli, BadInputGivesAnErrorNamingTheFileAndLine) {
             0);
   EXPECT_NE(test::runCommand(cli() + " frobnicate", out, true), 0);
 }
+
+TEST(Cli, SimRejectsBadArgumentsWithAClearMessage) {
+  test::TempDir dir;
+  std::string out;
+  EXPECT_EQ(test::runCommand(cli() + " sim --preset walking_sideways --out " + (dir.path() / "a").string(), out, true), 1);
+  EXPECT_NE(out.find("unknown preset 'walking_sideways' (known: walking_xyz"), std::string::npos) << out;
+  EXPECT_EQ(test::runCommand(cli() + " sim --seconds 0 --out " + (dir.path() / "b").string(), out, true), 1);
+  EXPECT_NE(out.find("seconds must be positive"), std::string::npos) << out;
+  EXPECT_NE(test::runCommand(cli() + " sim --preset walking_xyz", out, true), 0);  // --out is required
+  EXPECT_NE(out.find("--out"), std::string::npos) << out;
+}
+
+TEST(Cli, SimRendersAPresetWithPreview) {
+  test::TempDir dir;
+  std::string out;
+  const auto seq = dir.path() / "seq";
+  ASSERT_EQ(test::runCommand(cli() + " sim --preset static_xyz --seconds 0.2 --out " + seq.string() + " --preview " +
+                                 (dir.path() / "p.png").string(),
+                             out),
+            0)
+      << out;
+  EXPECT_NE(out.find("rgb +"), std::string::npos) << out;
+  EXPECT_TRUE(std::filesystem::exists(seq / "associations.txt"));
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "p.png"));
+}

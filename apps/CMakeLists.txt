@@ -3,6 +3,8 @@ add_executable(ilslam_cli
   cmd_associate.cpp
   cmd_eval.cpp
   cmd_sim.cpp
+  cmd_run.cpp
+  run_pipeline.cpp
   progress.cpp
   shared_paths.cpp
 )

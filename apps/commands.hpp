@@ -7,5 +7,7 @@ namespace ilslam::cli {
 void addAssociateCommand(CLI::App& app);
 void addEvalCommand(CLI::App& app);
 void addSimCommand(CLI::App& app);
+void addRunCommand(CLI::App& app);
+void addDemoCommand(CLI::App& app);
 
 }  // namespace ilslam::cli

@@ -22,6 +22,8 @@ int main(int argc, char** argv) {
   ilslam::cli::addAssociateCommand(app);
   ilslam::cli::addEvalCommand(app);
   ilslam::cli::addSimCommand(app);
+  ilslam::cli::addRunCommand(app);
+  ilslam::cli::addDemoCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -25,11 +25,24 @@ add_library(ilslam STATIC
   sim/sensor.cpp
   sim/cutouts.cpp
   sim/sequence.cpp
+  feature/orb_extractor.cpp
+  map/frame.cpp
+  map/map_point.cpp
+  map/keyframe.cpp
+  map/map.cpp
+  match/matcher.cpp
+  optimize/reprojection_residual.cpp
+  optimize/pose_optimizer.cpp
+  optimize/bundle_adjustment.cpp
+  mapping/local_mapper.cpp
+  track/tracker.cpp
+  system.cpp
 )
-target_include_directories(ilslam PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(ilslam PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(ilslam
   PUBLIC ilslam_flags Eigen3::Eigen ${OpenCV_LIBS} spdlog::spdlog nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE yaml-cpp Ceres::ceres TBB::tbb)
+  PUBLIC Ceres::ceres
+  PRIVATE yaml-cpp TBB::tbb)
 target_compile_definitions(ilslam PUBLIC ILSLAM_VERSION="${PROJECT_VERSION}")
 if(ILSLAM_HAVE_ONNXRUNTIME)
   target_link_libraries(ilslam PUBLIC onnxruntime::onnxruntime)

@@ -1,0 +1,65 @@
+// `ilslam run --dataset DIR`: run the SLAM system on a TUM-layout sequence; `ilslam demo`: the first thing to try.
+#include <spdlog/spdlog.h>
+
+#include <cstdlib>
+
+#include "commands.hpp"
+#include "run_pipeline.hpp"
+#include "shared_paths.hpp"
+#include "sim/sequence.hpp"
+
+namespace ilslam::cli {
+
+void addRunCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("run", "Run SLAM on a TUM RGB-D sequence folder (real or from `ilslam sim`)");
+  auto o = std::make_shared<RunOptions>();
+  auto out = std::make_shared<std::string>("results");
+  cmd->add_option("--dataset", o->dataset, "sequence folder (rgb.txt, depth.txt, ...)")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--camera", o->camera, "auto, fr1, fr2 or fr3")->capture_default_str();
+  cmd->add_option("--settings", o->settings, "settings YAML (camera and system); overrides --camera")->check(CLI::ExistingFile);
+  cmd->add_option("--associations", o->associations, "associations file instead of associating rgb.txt/depth.txt");
+  cmd->add_option("--out", *out, "results folder")->capture_default_str();
+  cmd->add_flag("--deterministic", o->deterministic, "local mapping inline: the same input gives the same trajectory");
+  cmd->add_option("--max-frames", o->max_frames, "stop after this many frames (0: all)");
+  cmd->callback([o, out] {
+    o->out = *out;
+    const RunSummary s = runDataset(*o);
+    printSummary(s);
+    std::printf("results in %s\n", o->out.c_str());
+  });
+}
+
+void addDemoCommand(CLI::App& app) {
+  auto* cmd = app.add_subcommand("demo", "Render a short synthetic walking sequence (once), run SLAM on it, report");
+  auto seconds = std::make_shared<double>(10.0);
+  auto cache = std::make_shared<std::string>();
+  cmd->add_option("--seconds", *seconds, "length of the demo sequence")->capture_default_str();
+  cmd->add_option("--cache", *cache, "where the rendered sequence is kept (default ~/.cache/ilslam)");
+  cmd->callback([seconds, cache] {
+    std::filesystem::path dir = *cache;
+    if (dir.empty()) {
+      const char* xdg = std::getenv("XDG_CACHE_HOME");
+      const char* home = std::getenv("HOME");
+      dir = xdg ? std::filesystem::path(xdg) / "ilslam" : std::filesystem::path(home ? home : ".") / ".cache/ilslam";
+    }
+    const auto seq = dir / fmt::format("walking_xyz_seed1_{}s", *seconds);
+    if (!std::filesystem::exists(seq / "meta.json")) {
+      std::printf("rendering the demo sequence into %s (once)\n", seq.c_str());
+      sim::SimOptions so;
+      sim::applyPreset("walking_xyz", so);
+      so.seconds = *seconds;
+      const auto shared = defaultSharedDir();
+      so.person_images = shared / "images";
+      so.seg_model = shared / "models" / "yolov8n-seg_deq_fp32_640.onnx";
+      sim::renderSequence(so, seq);
+    }
+    RunOptions o;
+    o.dataset = seq;
+    o.out = seq / "results";
+    std::printf("running SLAM on %s\n", seq.c_str());
+    printSummary(runDataset(o));
+    std::printf("trajectories and stats in %s\n", o.out.c_str());
+  });
+}
+
+}  // namespace ilslam::cli

@@ -1,0 +1,187 @@
+#include "run_pipeline.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "io/trajectory_io.hpp"
+#include "io/tum_dataset.hpp"
+#include "progress.hpp"
+
+namespace ilslam::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+Timing timingOf(std::vector<double> v) {
+  Timing t;
+  if (v.empty()) return t;
+  double sum = 0;
+  for (double x : v) sum += x;
+  t.mean = sum / v.size();
+  std::sort(v.begin(), v.end());
+  t.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  return t;
+}
+
+double peakMemoryMb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;  // kilobytes on Linux
+}
+
+void writeFile(const fs::path& p, const std::string& text) {
+  std::ofstream out(p);
+  out << text;
+  if (!out) throw std::runtime_error(p.string() + ": cannot write");
+}
+
+}  // namespace
+
+SystemSettings settingsFor(const RunOptions& o) {
+  if (!o.settings.empty()) return SystemSettings::load(o.settings);
+  SystemSettings s;
+  std::string cam = o.camera;
+  if (cam == "auto") {
+    const fs::path meta = o.dataset / "meta.json";
+    std::error_code ec;
+    if (fs::is_regular_file(meta, ec)) {
+      const auto j = nlohmann::json::parse(std::ifstream(meta), nullptr, false);
+      if (!j.is_discarded() && j.contains("settings") && j["settings"].contains("camera")) {
+        const auto& c = j["settings"]["camera"];
+        s.camera = tumCameraPreset("fr3");
+        s.camera.name = c.value("name", std::string("sim"));
+        s.camera.width = c.value("width", 640);
+        s.camera.height = c.value("height", 480);
+        s.camera.fx = c.value("fx", 535.4);
+        s.camera.fy = c.value("fy", 539.2);
+        s.camera.cx = c.value("cx", 320.1);
+        s.camera.cy = c.value("cy", 247.6);
+        s.camera.distortion = {0, 0, 0, 0, 0};  // the sim renders undistorted images
+        s.camera.depth_factor = c.value("depth_factor", 5000.0);
+        return s;
+      }
+    }
+    const std::string name = fs::absolute(o.dataset).lexically_normal().string();
+    cam = name.find("freiburg1") != std::string::npos ? "fr1"
+          : name.find("freiburg2") != std::string::npos ? "fr2"
+                                                        : "fr3";
+    if (name.find("freiburg") == std::string::npos)
+      spdlog::info("camera: no settings given and the folder names no TUM camera; using fr3 intrinsics");
+  }
+  s.camera = tumCameraPreset(cam);
+  return s;
+}
+
+RunSummary runDataset(const RunOptions& o) {
+  SystemSettings settings = settingsFor(o);
+  settings.deterministic = o.deterministic;
+  DatasetOptions dopt;
+  dopt.associations = o.associations;
+  dopt.depth_factor = settings.camera.depth_factor;
+  const TumDataset ds = TumDataset::open(o.dataset, dopt);
+  if (!o.out.empty()) fs::create_directories(o.out);
+
+  RunSummary summary;
+  summary.camera_name = settings.camera.name;
+  System system(settings);
+  std::vector<double> extraction, tracking, frame_ms;
+  const std::size_t n = o.max_frames ? std::min(o.max_frames, ds.size()) : ds.size();
+  ProgressBar bar("run");
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < n; ++i) {
+    RgbdFrame f;
+    try {
+      f = ds.load(i);
+    } catch (const InputError& e) {
+      // Real recordings have unreadable frames now and then: skip them, keep going.
+      spdlog::warn("skipping frame {}: {}", i, e.what());
+      ++summary.skipped_frames;
+      continue;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const TrackOutput out = system.track(f.rgb, f.depth, f.timestamp);
+    frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    extraction.push_back(out.extraction_ms);
+    tracking.push_back(out.tracking_ms);
+    if (o.progress) bar.update(i + 1, n);
+  }
+  if (o.progress) bar.finish();
+  system.shutdown();
+  summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.sequence_s = n > 1 ? ds.record(n - 1).rgb_stamp - ds.record(0).rgb_stamp : 0;
+  summary.stats = system.stats();
+  summary.extraction = timingOf(extraction);
+  summary.tracking = timingOf(tracking);
+  summary.frame = timingOf(frame_ms);
+  summary.peak_memory_mb = peakMemoryMb();
+
+  const Trajectory camera = system.cameraTrajectory();
+  if (auto gt_file = ds.groundTruth(); gt_file && camera.size() >= 3) {
+    const Trajectory gt = readTrajectory(*gt_file);
+    try {
+      summary.ate = computeAte(gt, camera);
+      summary.rpe = computeRpe(gt, camera);
+    } catch (const std::invalid_argument& e) {
+      spdlog::warn("evaluation against {} failed: {}", gt_file->string(), e.what());
+    }
+  }
+  if (o.out.empty()) return summary;
+
+  writeTrajectory(o.out / "CameraTrajectory.txt", camera, "ilslam CameraTrajectory: every tracked frame, camera-to-world");
+  writeTrajectory(o.out / "KeyFrameTrajectory.txt", system.keyFrameTrajectory(), "ilslam KeyFrameTrajectory");
+  writeFile(o.out / "settings.yaml", settings.toYaml());
+  const auto& st = summary.stats;
+  auto timing = [](const Timing& t) { return nlohmann::ordered_json{{"median", t.median}, {"mean", t.mean}}; };
+  nlohmann::ordered_json j{{"dataset", o.dataset.string()},
+                           {"frames", st.frames},
+                           {"frames_tracked", st.frames_tracked},
+                           {"frames_skipped", summary.skipped_frames},
+                           {"lost_events", st.lost_events},
+                           {"relocalisations", st.relocalisations},
+                           {"keyframes", st.keyframes},
+                           {"map_points", st.map_points},
+                           {"time_ms", {{"extraction", timing(summary.extraction)},
+                                        {"tracking", timing(summary.tracking)},
+                                        {"frame", timing(summary.frame)}}},
+                           {"wall_s", summary.wall_s},
+                           {"sequence_s", summary.sequence_s},
+                           {"peak_memory_mb", summary.peak_memory_mb},
+                           {"mapping", {{"keyframes_processed", st.mapping.keyframes_processed},
+                                        {"points_created", st.mapping.points_created},
+                                        {"points_culled", st.mapping.points_culled},
+                                        {"points_fused", st.mapping.points_fused},
+                                        {"keyframes_culled", st.mapping.keyframes_culled},
+                                        {"local_ba_runs", st.mapping.ba_runs},
+                                        {"local_ba_aborted", st.mapping.ba_aborted}}},
+                           {"deterministic", o.deterministic}};
+  if (summary.ate)
+    j["ate"] = {{"pairs", summary.ate->stats.count}, {"rmse", summary.ate->stats.rmse}, {"std", summary.ate->stats.std}};
+  if (summary.rpe)
+    j["rpe"] = {{"pairs", summary.rpe->translation.count}, {"trans_rmse", summary.rpe->translation.rmse},
+                {"trans_std", summary.rpe->translation.std}, {"rot_rmse", summary.rpe->rotation_deg.rmse}};
+  writeFile(o.out / "stats.json", j.dump(2) + "\n");
+  return summary;
+}
+
+void printSummary(const RunSummary& s) {
+  const auto& st = s.stats;
+  std::printf("frames %zu, tracked %zu (%.1f %%), lost events %d, relocalisations %d, keyframes %zu, map points %zu\n",
+              st.frames, st.frames_tracked, st.frames ? 100.0 * st.frames_tracked / st.frames : 0.0, st.lost_events,
+              st.relocalisations, st.keyframes, st.map_points);
+  std::printf("time per frame: extraction %.1f ms, tracking %.1f ms, whole frame %.1f ms (medians); %.1f s for a "
+              "%.1f s sequence (%.2fx real time); peak memory %.0f MB\n",
+              s.extraction.median, s.tracking.median, s.frame.median, s.wall_s, s.sequence_s,
+              s.wall_s > 0 ? s.sequence_s / s.wall_s : 0.0, s.peak_memory_mb);
+  if (s.ate) std::printf("ATE RMSE %.4f m (S.D. %.4f, %zu poses)\n", s.ate->stats.rmse, s.ate->stats.std, s.ate->stats.count);
+  if (s.rpe)
+    std::printf("RPE trans RMSE %.4f m (S.D. %.4f), rot RMSE %.3f deg\n", s.rpe->translation.rmse, s.rpe->translation.std,
+                s.rpe->rotation_deg.rmse);
+}
+
+}  // namespace ilslam::cli

@@ -1,0 +1,221 @@
+#include "map/keyframe.hpp"
+
+#include <algorithm>
+
+namespace ilslam {
+
+KeyFrame::KeyFrame(std::uint64_t id_, const Frame& f)
+    : id(id_), frame_id(f.id), timestamp(f.timestamp), sensor(f.sensor), keys(f.keys),
+      descriptors(f.descriptors.clone()), depth(f.depth), u_right(f.u_right), T_cw_(f.T_cw),
+      points_(f.keys.size()) {
+  grid_.build(keys, *sensor);
+}
+
+Eigen::Isometry3d KeyFrame::pose() const {
+  std::lock_guard<std::mutex> l(pose_mutex_);
+  return T_cw_;
+}
+Eigen::Isometry3d KeyFrame::poseInverse() const { return pose().inverse(); }
+Eigen::Vector3d KeyFrame::cameraCentre() const { return poseInverse().translation(); }
+void KeyFrame::setPose(const Eigen::Isometry3d& T) {
+  std::lock_guard<std::mutex> l(pose_mutex_);
+  T_cw_ = T;
+}
+
+void KeyFrame::addMapPoint(const MapPointPtr& p, std::size_t i) {
+  std::lock_guard<std::mutex> l(points_mutex_);
+  points_[i] = p;
+}
+void KeyFrame::eraseMapPoint(std::size_t i) {
+  std::lock_guard<std::mutex> l(points_mutex_);
+  if (i < points_.size()) points_[i] = nullptr;
+}
+void KeyFrame::replaceMapPoint(std::size_t i, const MapPointPtr& p) { addMapPoint(p, i); }
+MapPointPtr KeyFrame::mapPoint(std::size_t i) const {
+  std::lock_guard<std::mutex> l(points_mutex_);
+  return points_[i];
+}
+std::vector<MapPointPtr> KeyFrame::mapPoints() const {
+  std::lock_guard<std::mutex> l(points_mutex_);
+  return points_;
+}
+std::vector<MapPointPtr> KeyFrame::validMapPoints() const {
+  std::vector<MapPointPtr> out;
+  for (auto& p : mapPoints())
+    if (p && !p->isBad()) out.push_back(p);
+  return out;
+}
+int KeyFrame::trackedMapPoints(int min_obs) const {
+  int n = 0;
+  for (auto& p : mapPoints())
+    if (p && !p->isBad() && p->observationCount() >= min_obs) ++n;
+  return n;
+}
+
+void KeyFrame::addConnection(KeyFrame* other, int w) {
+  {
+    std::lock_guard<std::mutex> l(graph_mutex_);
+    connections_[other] = w;
+  }
+  sortConnections();
+}
+
+void KeyFrame::eraseConnection(KeyFrame* other) {
+  bool erased;
+  {
+    std::lock_guard<std::mutex> l(graph_mutex_);
+    erased = connections_.erase(other) > 0;
+  }
+  if (erased) sortConnections();
+}
+
+void KeyFrame::sortConnections() {
+  std::lock_guard<std::mutex> l(graph_mutex_);
+  std::vector<std::pair<int, KeyFrame*>> v;
+  for (auto& [kf, w] : connections_) v.emplace_back(w, kf);
+  // Strongest first; ties by id so that the order never depends on pointer values.
+  std::sort(v.begin(), v.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second->id < b.second->id;
+  });
+  ordered_.clear();
+  for (auto& [w, kf] : v) ordered_.push_back(kf);
+}
+
+void KeyFrame::updateConnections() {
+  std::map<KeyFrame*, int> counter;
+  for (const auto& p : mapPoints()) {
+    if (!p || p->isBad()) continue;
+    for (const auto& [kf, idx] : p->observations())
+      if (kf != this && !kf->isBad()) counter[kf]++;
+  }
+  if (counter.empty()) return;
+  // Link to every keyframe sharing at least 15 points (or the best one when none does).
+  KeyFrame* best = nullptr;
+  int best_w = 0;
+  std::map<KeyFrame*, int> kept;
+  for (auto& [kf, w] : counter) {
+    if (w > best_w || (w == best_w && best && kf->id < best->id)) best = kf, best_w = w;
+    if (w >= 15) kept[kf] = w;
+  }
+  if (kept.empty()) kept[best] = best_w;
+  for (auto& [kf, w] : kept) kf->addConnection(this, w);
+  bool first_link;
+  {
+    std::lock_guard<std::mutex> l(graph_mutex_);
+    connections_ = kept;
+    first_link = parent_ == nullptr && id != 0;
+  }
+  sortConnections();
+  if (first_link) {
+    setParent(best);
+    best->addChild(this);
+  }
+}
+
+std::vector<KeyFrame*> KeyFrame::bestCovisible(std::size_t n) const {
+  std::lock_guard<std::mutex> l(graph_mutex_);
+  return std::vector<KeyFrame*>(ordered_.begin(), ordered_.begin() + std::min(n, ordered_.size()));
+}
+std::vector<KeyFrame*> KeyFrame::covisible() const {
+  std::lock_guard<std::mutex> l(graph_mutex_);
+  return ordered_;
+}
+int KeyFrame::weight(KeyFrame* other) const {
+  std::lock_guard<std::mutex> l(graph_mutex_);
+  auto it = connections_.find(other);
+  return it == connections_.end() ? 0 : it->second;
+}
+KeyFrame* KeyFrame::parent() const {
+  std::lock_guard<std::mutex> l(graph_mutex_);
+  return parent_;
+}
+std::set<KeyFrame*> KeyFrame::children() const {
+  std::lock_guard<std::mutex> l(graph_mutex_);
+  return children_;
+}
+void KeyFrame::setParent(KeyFrame* p) {
+  std::lock_guard<std::mutex> l(graph_mutex_);
+  parent_ = p;
+}
+void KeyFrame::addChild(KeyFrame* c) {
+  std::lock_guard<std::mutex> l(graph_mutex_);
+  children_.insert(c);
+}
+void KeyFrame::eraseChild(KeyFrame* c) {
+  std::lock_guard<std::mutex> l(graph_mutex_);
+  children_.erase(c);
+}
+
+bool KeyFrame::isBad() const {
+  std::lock_guard<std::mutex> l(graph_mutex_);
+  return bad_;
+}
+
+void KeyFrame::setNotErase(bool v) {
+  bool erase_now = false;
+  {
+    std::lock_guard<std::mutex> l(graph_mutex_);
+    not_erase_ = v;
+    erase_now = !v && to_erase_;
+  }
+  if (erase_now) setBad();
+}
+
+void KeyFrame::setBad() {
+  std::map<KeyFrame*, int> connections;
+  std::set<KeyFrame*> children;
+  KeyFrame* parent;
+  {
+    std::lock_guard<std::mutex> l(graph_mutex_);
+    if (id == 0 || bad_) return;  // the first keyframe anchors the map
+    if (not_erase_) {
+      to_erase_ = true;
+      return;
+    }
+    connections = connections_;
+    children = children_;
+    parent = parent_;
+  }
+  for (auto& [kf, w] : connections) kf->eraseConnection(this);
+  for (std::size_t i = 0; i < size(); ++i)
+    if (auto p = mapPoint(i)) p->eraseObservation(this);
+  // Re-attach children: each to the candidate parent (this one's parent or an already re-attached sibling) with
+  // which it shares the most points.
+  std::set<KeyFrame*> candidates;
+  if (parent) candidates.insert(parent);
+  while (!children.empty()) {
+    KeyFrame *best_child = nullptr, *best_parent = nullptr;
+    int best_w = -1;
+    for (KeyFrame* c : children) {
+      if (c->isBad()) continue;
+      for (KeyFrame* cand : candidates) {
+        const int w = c->weight(cand);
+        if (w > best_w) best_w = w, best_child = c, best_parent = cand;
+      }
+    }
+    if (!best_child) break;
+    best_child->setParent(best_parent);
+    best_parent->addChild(best_child);
+    candidates.insert(best_child);
+    children.erase(best_child);
+  }
+  for (KeyFrame* c : children) {  // no shared points with any candidate: hang them on the parent
+    if (!parent) break;
+    c->setParent(parent);
+    parent->addChild(c);
+  }
+  if (parent) parent->eraseChild(this);
+  std::lock_guard<std::mutex> l(graph_mutex_);
+  connections_.clear();
+  ordered_.clear();
+  children_.clear();
+  if (parent) T_cp_ = pose() * parent->poseInverse();
+  bad_ = true;
+}
+
+Eigen::Isometry3d KeyFrame::poseRelativeToParent() const {
+  std::lock_guard<std::mutex> l(graph_mutex_);
+  return T_cp_;
+}
+
+}  // namespace ilslam

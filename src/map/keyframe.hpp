@@ -1,0 +1,83 @@
+#pragma once
+// A keyframe: a frame kept in the map, with its observations, its covisibility links (how many map points it
+// shares with each other keyframe) and its place in the spanning tree.
+#include <Eigen/Geometry>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <vector>
+
+#include "map/frame.hpp"
+#include "map/map_point.hpp"
+
+namespace ilslam {
+
+class KeyFrame {
+ public:
+  KeyFrame(std::uint64_t id, const Frame& frame);
+
+  const std::uint64_t id;
+  const std::uint64_t frame_id;
+  const double timestamp;
+  const SensorModel* const sensor;
+  // Immutable copies of the frame's measurements.
+  const std::vector<cv::KeyPoint> keys;
+  const cv::Mat descriptors;
+  const std::vector<float> depth;
+  const std::vector<float> u_right;
+
+  Eigen::Isometry3d pose() const;  // T_cw
+  Eigen::Isometry3d poseInverse() const;
+  Eigen::Vector3d cameraCentre() const;
+  void setPose(const Eigen::Isometry3d& T_cw);
+
+  // Map point associations (index = keypoint).
+  void addMapPoint(const MapPointPtr& p, std::size_t index);
+  void eraseMapPoint(std::size_t index);
+  void replaceMapPoint(std::size_t index, const MapPointPtr& p);
+  MapPointPtr mapPoint(std::size_t index) const;
+  std::vector<MapPointPtr> mapPoints() const;  // size() entries, null where none
+  std::vector<MapPointPtr> validMapPoints() const;
+  int trackedMapPoints(int min_observations) const;
+  std::size_t size() const { return keys.size(); }
+  std::vector<std::size_t> featuresInArea(double x, double y, double r) const { return grid_.query(keys, x, y, r); }
+
+  // Covisibility graph and spanning tree.
+  void updateConnections();  // recount shared points with every other keyframe, link to the best as parent
+  std::vector<KeyFrame*> bestCovisible(std::size_t n) const;
+  std::vector<KeyFrame*> covisible() const;  // ordered by weight, strongest first
+  int weight(KeyFrame* other) const;
+  void addConnection(KeyFrame* other, int weight);
+  void eraseConnection(KeyFrame* other);
+  KeyFrame* parent() const;
+  std::set<KeyFrame*> children() const;
+  void setParent(KeyFrame* p);
+  void eraseChild(KeyFrame* c);
+  void addChild(KeyFrame* c);
+
+  bool isBad() const;
+  // Removes the keyframe from the graphs (children re-attached to the covisible keyframe they share most with) and
+  // from its points' observations; keeps its pose relative to its parent so trajectories can still be written.
+  void setBad();
+  Eigen::Isometry3d poseRelativeToParent() const;  // valid after setBad
+  void setNotErase(bool v);  // protects a keyframe while another thread uses it
+
+ private:
+  void sortConnections();
+
+  mutable std::mutex pose_mutex_, points_mutex_, graph_mutex_;
+  Eigen::Isometry3d T_cw_ = Eigen::Isometry3d::Identity();
+  std::vector<MapPointPtr> points_;
+  FeatureGrid grid_;
+  std::map<KeyFrame*, int> connections_;
+  std::vector<KeyFrame*> ordered_;
+  KeyFrame* parent_ = nullptr;
+  std::set<KeyFrame*> children_;
+  bool bad_ = false, not_erase_ = false, to_erase_ = false;
+  Eigen::Isometry3d T_cp_ = Eigen::Isometry3d::Identity();
+};
+
+using KeyFramePtr = std::shared_ptr<KeyFrame>;
+
+}  // namespace ilslam

@@ -1,0 +1,62 @@
+#include "map/map.hpp"
+
+namespace ilslam {
+
+void Map::addKeyFrame(const KeyFramePtr& kf) {
+  std::lock_guard<std::mutex> l(mutex_);
+  keyframes_[kf->id] = kf;
+  all_keyframes_[kf->id] = kf;
+}
+void Map::addMapPoint(const MapPointPtr& p) {
+  std::lock_guard<std::mutex> l(mutex_);
+  points_.insert(p);
+}
+void Map::eraseMapPoint(const MapPointPtr& p) {
+  std::lock_guard<std::mutex> l(mutex_);
+  points_.erase(p);
+}
+void Map::eraseKeyFrame(const KeyFramePtr& kf) {
+  std::lock_guard<std::mutex> l(mutex_);
+  keyframes_.erase(kf->id);
+}
+std::vector<KeyFramePtr> Map::keyFrames() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  std::vector<KeyFramePtr> v;
+  for (auto& [id, kf] : keyframes_) v.push_back(kf);
+  return v;
+}
+std::vector<KeyFramePtr> Map::allKeyFrames() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  std::vector<KeyFramePtr> v;
+  for (auto& [id, kf] : all_keyframes_) v.push_back(kf);
+  return v;
+}
+std::vector<MapPointPtr> Map::mapPoints() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  std::vector<MapPointPtr> v(points_.begin(), points_.end());
+  std::sort(v.begin(), v.end(), [](const MapPointPtr& a, const MapPointPtr& b) { return a->id < b->id; });
+  return v;
+}
+std::size_t Map::keyFrameCount() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  return keyframes_.size();
+}
+std::size_t Map::mapPointCount() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  return points_.size();
+}
+KeyFramePtr Map::find(const KeyFrame* kf) const {
+  std::lock_guard<std::mutex> l(mutex_);
+  auto it = all_keyframes_.find(kf->id);
+  return it == all_keyframes_.end() ? nullptr : it->second;
+}
+void Map::clear() {
+  std::lock_guard<std::mutex> l(mutex_);
+  keyframes_.clear();
+  all_keyframes_.clear();
+  points_.clear();
+  next_kf_id_ = 0;
+  next_point_id_ = 0;
+}
+
+}  // namespace ilslam

@@ -1,0 +1,43 @@
+#pragma once
+// The map: all keyframes and map points. It owns them (shared_ptr); culled ones are marked bad and leave the
+// active sets, but keyframes are kept alive until the map goes, so raw KeyFrame* links in observations and graphs
+// never dangle and culled keyframes can still be placed in the trajectory through their parents.
+#include <atomic>
+#include <mutex>
+#include <set>
+#include <vector>
+
+#include "map/keyframe.hpp"
+#include "map/map_point.hpp"
+
+namespace ilslam {
+
+class Map {
+ public:
+  void addKeyFrame(const KeyFramePtr& kf);
+  void addMapPoint(const MapPointPtr& p);
+  void eraseMapPoint(const MapPointPtr& p);
+  void eraseKeyFrame(const KeyFramePtr& kf);
+  std::vector<KeyFramePtr> keyFrames() const;     // active, ordered by id
+  std::vector<KeyFramePtr> allKeyFrames() const;  // including culled ones, ordered by id
+  std::vector<MapPointPtr> mapPoints() const;
+  std::size_t keyFrameCount() const;
+  std::size_t mapPointCount() const;
+  KeyFramePtr find(const KeyFrame* kf) const;
+  void clear();
+
+  std::uint64_t nextKeyFrameId() { return next_kf_id_++; }
+  std::uint64_t nextMapPointId() { return next_point_id_++; }
+
+  // Held exclusively while an optimisation writes its results, shared by tracking while it reads the map.
+  std::mutex& updateMutex() { return update_mutex_; }
+
+ private:
+  mutable std::mutex mutex_;
+  std::mutex update_mutex_;
+  std::map<std::uint64_t, KeyFramePtr> keyframes_, all_keyframes_;
+  std::set<MapPointPtr> points_;
+  std::atomic<std::uint64_t> next_kf_id_{0}, next_point_id_{0};
+};
+
+}  // namespace ilslam

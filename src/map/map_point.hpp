@@ -1,0 +1,68 @@
+#pragma once
+// A 3D point of the map: its position, the keyframes that observe it, a representative descriptor, the mean
+// viewing direction and the distance range over which ORB can detect it (scale invariance).
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <opencv2/core.hpp>
+
+namespace ilslam {
+
+class KeyFrame;
+
+class MapPoint {
+ public:
+  MapPoint(std::uint64_t id, const Eigen::Vector3d& position, KeyFrame* reference);
+
+  const std::uint64_t id;
+  const std::uint64_t first_keyframe_id;
+
+  Eigen::Vector3d position() const;
+  void setPosition(const Eigen::Vector3d& p);
+
+  // Observations: keyframe -> keypoint index. KeyFrames stay alive as long as the Map (see Map).
+  void addObservation(KeyFrame* kf, std::size_t index);
+  void eraseObservation(KeyFrame* kf);  // marks the point bad when fewer than 2 observations remain
+  std::map<KeyFrame*, std::size_t> observations() const;
+  int observationCount() const;
+  bool observedBy(const KeyFrame* kf) const;
+  int indexIn(const KeyFrame* kf) const;  // -1 when not observed
+
+  // Recompute descriptor (the one with least median distance to the others), normal and distance range.
+  void updateDescriptor();
+  void updateNormalAndDepth();
+  cv::Mat descriptor() const;
+  Eigen::Vector3d normal() const;
+  double minDistance() const;
+  double maxDistance() const;
+
+  // Tracking statistics for culling: how often the point was predicted visible and how often it was matched.
+  void increaseVisible(int n = 1);
+  void increaseFound(int n = 1);
+  double foundRatio() const;
+
+  bool isBad() const;
+  void setBad();  // removes it from all observing keyframes
+  // Replace this point by `other` in all keyframes that observe it (fusion of duplicates).
+  void replaceWith(const std::shared_ptr<MapPoint>& other);
+  std::shared_ptr<MapPoint> replacement() const;
+
+ private:
+  mutable std::mutex mutex_;
+  Eigen::Vector3d position_;
+  std::map<KeyFrame*, std::size_t> observations_;
+  int observation_count_ = 0;  // depth observations count twice (monocular + virtual right), as ORB-SLAM
+  cv::Mat descriptor_;
+  Eigen::Vector3d normal_ = Eigen::Vector3d::Zero();
+  double min_distance_ = 0, max_distance_ = 0;
+  int visible_ = 1, found_ = 1;
+  bool bad_ = false;
+  std::shared_ptr<MapPoint> replaced_by_;
+  KeyFrame* reference_;
+};
+
+using MapPointPtr = std::shared_ptr<MapPoint>;
+
+}  // namespace ilslam

@@ -1,0 +1,275 @@
+#include "mapping/local_mapper.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "match/matcher.hpp"
+#include "optimize/bundle_adjustment.hpp"
+
+namespace ilslam {
+
+LocalMapper::LocalMapper(Map& map, const MappingSettings& settings, bool threaded) : map_(map), settings_(settings) {
+  if (threaded) thread_ = std::thread([this] { run(); });
+}
+
+LocalMapper::~LocalMapper() { shutdown(); }
+
+void LocalMapper::insertKeyFrame(const KeyFramePtr& kf) {
+  {
+    std::lock_guard<std::mutex> l(queue_mutex_);
+    queue_.push_back(kf);
+    idle_ = false;
+  }
+  abort_ba_ = true;
+  cv_.notify_one();
+}
+
+std::size_t LocalMapper::queued() const {
+  std::lock_guard<std::mutex> l(queue_mutex_);
+  return queue_.size();
+}
+
+MappingStats LocalMapper::stats() const {
+  std::lock_guard<std::mutex> l(stats_mutex_);
+  return stats_;
+}
+
+void LocalMapper::processQueued() {
+  while (true) {
+    KeyFramePtr kf;
+    {
+      std::lock_guard<std::mutex> l(queue_mutex_);
+      if (queue_.empty()) break;
+      kf = queue_.front();
+      queue_.pop_front();
+    }
+    abort_ba_ = false;
+    process(kf);
+  }
+  idle_ = true;
+}
+
+void LocalMapper::run() {
+  while (true) {
+    KeyFramePtr kf;
+    {
+      std::unique_lock<std::mutex> l(queue_mutex_);
+      cv_.wait(l, [&] { return stop_ || !queue_.empty(); });
+      if (queue_.empty()) {
+        if (stop_) return;
+        continue;
+      }
+      kf = queue_.front();
+      queue_.pop_front();
+      abort_ba_ = false;
+    }
+    process(kf);
+    std::lock_guard<std::mutex> l(queue_mutex_);
+    if (queue_.empty()) idle_ = true;
+  }
+}
+
+void LocalMapper::shutdown() {
+  if (thread_.joinable()) {
+    {
+      std::lock_guard<std::mutex> l(queue_mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  } else {
+    processQueued();
+  }
+}
+
+void LocalMapper::process(const KeyFramePtr& kf) {
+  kf->setNotErase(true);
+  // Link the points matched by tracking; the ones the keyframe created itself are "recent" and watched.
+  const auto points = kf->mapPoints();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const MapPointPtr& p = points[i];
+    if (!p || p->isBad()) continue;
+    if (!p->observedBy(kf.get())) {
+      p->addObservation(kf.get(), i);
+      p->updateNormalAndDepth();
+      p->updateDescriptor();
+    } else if (p->first_keyframe_id == kf->id) {
+      recent_points_.push_back(p);
+    }
+  }
+  kf->updateConnections();
+  map_.addKeyFrame(kf);
+
+  cullRecentPoints(kf);
+  createNewPoints(kf);
+  if (queued() == 0) fuseWithNeighbours(kf);
+  if (queued() == 0 && map_.keyFrameCount() > 2) {
+    const BundleResult r = runBundleAdjustment(buildLocalWindow(kf.get(), settings_.ba_window), map_, &abort_ba_);
+    std::lock_guard<std::mutex> l(stats_mutex_);
+    ++stats_.ba_runs;
+    stats_.ba_aborted += r.aborted;
+  }
+  if (queued() == 0) cullKeyFrames(kf);
+  kf->setNotErase(false);
+  std::lock_guard<std::mutex> l(stats_mutex_);
+  ++stats_.keyframes_processed;
+}
+
+bool LocalMapper::shouldCullRecentPoint(const MapPoint& p, std::uint64_t current_kf_id, int min_observations) {
+  if (p.isBad()) return true;
+  if (p.foundRatio() < 0.25) return true;  // predicted visible often, matched rarely
+  return current_kf_id >= p.first_keyframe_id + 2 && p.observationCount() <= min_observations;
+}
+
+void LocalMapper::cullRecentPoints(const KeyFramePtr& kf) {
+  std::size_t culled = 0;
+  for (auto it = recent_points_.begin(); it != recent_points_.end();) {
+    const MapPointPtr& p = *it;
+    if (shouldCullRecentPoint(*p, kf->id, 3)) {
+      if (!p->isBad()) p->setBad();
+      map_.eraseMapPoint(p);
+      ++culled;
+      it = recent_points_.erase(it);
+    } else if (kf->id >= p->first_keyframe_id + 3) {
+      it = recent_points_.erase(it);  // survived its probation
+    } else {
+      ++it;
+    }
+  }
+  std::lock_guard<std::mutex> l(stats_mutex_);
+  stats_.points_culled += culled;
+}
+
+void LocalMapper::createNewPoints(const KeyFramePtr& kf) {
+  const SensorModel& s = *kf->sensor;
+  const Eigen::Isometry3d T1 = kf->pose();
+  const Eigen::Vector3d c1 = T1.inverse().translation();
+  std::size_t created = 0;
+  for (KeyFrame* nb : kf->bestCovisible(settings_.triangulation_neighbours)) {
+    if (queued() > 0) break;
+    if (nb->isBad()) continue;
+    const Eigen::Isometry3d T2 = nb->pose();
+    const Eigen::Vector3d c2 = T2.inverse().translation();
+    if ((c2 - c1).norm() < 0.01) continue;  // no baseline: depth already gave these points
+    for (auto [i, j] : matchForTriangulation(*kf, *nb)) {
+      const cv::KeyPoint &k1 = kf->keys[i], &k2 = nb->keys[j];
+      const Eigen::Vector3d r1 = T1.linear().transpose() * s.camera.backProject(k1.pt.x, k1.pt.y, 1.0).normalized();
+      const Eigen::Vector3d r2 = T2.linear().transpose() * s.camera.backProject(k2.pt.x, k2.pt.y, 1.0).normalized();
+      const double parallax = r1.dot(r2);
+      Eigen::Vector3d x;
+      if (parallax < 0.9998 && parallax > 0) {
+        // Linear triangulation (DLT) from the two projections.
+        Eigen::Matrix<double, 3, 4> P1 = T1.matrix().topRows<3>(), P2 = T2.matrix().topRows<3>();
+        const Eigen::Vector2d n1((k1.pt.x - s.camera.cx) / s.camera.fx, (k1.pt.y - s.camera.cy) / s.camera.fy);
+        const Eigen::Vector2d n2((k2.pt.x - s.camera.cx) / s.camera.fx, (k2.pt.y - s.camera.cy) / s.camera.fy);
+        Eigen::Matrix4d A;
+        A.row(0) = n1.x() * P1.row(2) - P1.row(0);
+        A.row(1) = n1.y() * P1.row(2) - P1.row(1);
+        A.row(2) = n2.x() * P2.row(2) - P2.row(0);
+        A.row(3) = n2.y() * P2.row(2) - P2.row(1);
+        Eigen::JacobiSVD<Eigen::Matrix4d> svd(A, Eigen::ComputeFullV);
+        const Eigen::Vector4d h = svd.matrixV().col(3);
+        if (std::abs(h[3]) < 1e-12) continue;
+        x = h.head<3>() / h[3];
+      } else if (kf->depth[i] > 0) {
+        x = T1.inverse() * s.camera.backProject(k1.pt.x, k1.pt.y, kf->depth[i]);
+      } else {
+        continue;
+      }
+      // In front of both cameras, consistent reprojection in both, consistent scale.
+      const Eigen::Vector3d p1 = T1 * x, p2 = T2 * x;
+      if (p1.z() <= 0 || p2.z() <= 0) continue;
+      auto reprojOk = [&](const Eigen::Vector3d& pc, const cv::KeyPoint& kp, float ur) {
+        const double u = s.camera.fx * pc.x() / pc.z() + s.camera.cx, v = s.camera.fy * pc.y() / pc.z() + s.camera.cy;
+        double e2 = (u - kp.pt.x) * (u - kp.pt.x) + (v - kp.pt.y) * (v - kp.pt.y);
+        if (ur >= 0) {
+          const double du = u - s.bf / pc.z() - ur;
+          return (e2 + du * du) * s.inv_sigma2[kp.octave] < 7.8;
+        }
+        return e2 * s.inv_sigma2[kp.octave] < 5.991;
+      };
+      if (!reprojOk(p1, k1, kf->u_right[i]) || !reprojOk(p2, k2, nb->u_right[j])) continue;
+      const double d1 = (x - c1).norm(), d2 = (x - c2).norm();
+      const double ratio_dist = d2 / d1, ratio_octave = s.scales[k1.octave] / s.scales[k2.octave];
+      if (ratio_dist * 1.8 < ratio_octave || ratio_dist > ratio_octave * 1.8) continue;
+      auto p = std::make_shared<MapPoint>(map_.nextMapPointId(), x, kf.get());
+      p->addObservation(kf.get(), i);
+      p->addObservation(nb, j);
+      kf->addMapPoint(p, i);
+      nb->addMapPoint(p, j);
+      p->updateDescriptor();
+      p->updateNormalAndDepth();
+      map_.addMapPoint(p);
+      recent_points_.push_back(p);
+      ++created;
+    }
+  }
+  std::lock_guard<std::mutex> l(stats_mutex_);
+  stats_.points_created += created;
+}
+
+void LocalMapper::fuseWithNeighbours(const KeyFramePtr& kf) {
+  // Neighbours and their best neighbours.
+  std::vector<KeyFrame*> targets;
+  std::set<KeyFrame*> seen{kf.get()};
+  for (KeyFrame* n : kf->bestCovisible(10)) {
+    if (n->isBad() || !seen.insert(n).second) continue;
+    targets.push_back(n);
+    for (KeyFrame* n2 : n->bestCovisible(5))
+      if (!n2->isBad() && seen.insert(n2).second) targets.push_back(n2);
+  }
+  std::size_t fused = 0;
+  const auto own = kf->validMapPoints();
+  for (KeyFrame* t : targets) fused += fuse(*t, own, 3.0);
+  std::vector<MapPointPtr> theirs;
+  std::set<MapPoint*> unique;
+  for (KeyFrame* t : targets)
+    for (const auto& p : t->validMapPoints())
+      if (unique.insert(p.get()).second) theirs.push_back(p);
+  fused += fuse(*kf, theirs, 3.0);
+  for (const auto& p : kf->validMapPoints()) {
+    p->updateDescriptor();
+    p->updateNormalAndDepth();
+  }
+  kf->updateConnections();
+  std::lock_guard<std::mutex> l(stats_mutex_);
+  stats_.points_fused += fused;
+}
+
+void LocalMapper::cullKeyFrames(const KeyFramePtr& kf) {
+  // A keyframe is redundant when 90 % of its close points are seen at the same or a finer scale by at least 3
+  // other keyframes.
+  std::size_t culled = 0;
+  for (KeyFrame* k : kf->covisible()) {
+    if (k->id == 0 || k->isBad()) continue;
+    const auto points = k->mapPoints();
+    int total = 0, redundant = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const MapPointPtr& p = points[i];
+      if (!p || p->isBad()) continue;
+      if (k->depth[i] <= 0 || k->depth[i] > k->sensor->depth_threshold) continue;
+      ++total;
+      if (p->observationCount() <= 3) continue;
+      const int level = k->keys[i].octave;
+      int others = 0;
+      for (const auto& [o, idx] : p->observations()) {
+        if (o == k) continue;
+        if (o->keys[idx].octave <= level + 1 && ++others >= 3) break;
+      }
+      if (others >= 3) ++redundant;
+    }
+    if (total > 0 && redundant > settings_.redundancy * total) {
+      k->setBad();
+      if (k->isBad()) {
+        if (auto ptr = map_.find(k)) map_.eraseKeyFrame(ptr);
+        ++culled;
+      }
+    }
+  }
+  std::lock_guard<std::mutex> l(stats_mutex_);
+  stats_.keyframes_culled += culled;
+}
+
+}  // namespace ilslam

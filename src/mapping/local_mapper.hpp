@@ -1,0 +1,65 @@
+#pragma once
+// Local mapping: takes new keyframes from tracking and maintains the map around them: links observations, culls
+// recent points that are rarely found, triangulates new points with neighbouring keyframes, fuses duplicates,
+// runs local bundle adjustment (aborted when another keyframe arrives) and culls redundant keyframes.
+// It runs on its own thread, fed through a queue; in deterministic mode tracking calls processQueued() instead.
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <list>
+#include <mutex>
+#include <thread>
+
+#include "map/map.hpp"
+
+namespace ilslam {
+
+struct MappingSettings {
+  std::size_t triangulation_neighbours = 10;
+  std::size_t ba_window = 20;
+  double redundancy = 0.9;  // a keyframe whose points are 90 % seen by 3 other keyframes is culled
+};
+
+struct MappingStats {
+  std::size_t keyframes_processed = 0, points_created = 0, points_culled = 0, points_fused = 0;
+  std::size_t keyframes_culled = 0, ba_runs = 0, ba_aborted = 0;
+};
+
+class LocalMapper {
+ public:
+  LocalMapper(Map& map, const MappingSettings& settings, bool threaded);
+  ~LocalMapper();
+  LocalMapper(const LocalMapper&) = delete;
+  LocalMapper& operator=(const LocalMapper&) = delete;
+
+  void insertKeyFrame(const KeyFramePtr& kf);  // also asks a running BA to stop
+  bool idle() const { return idle_.load(); }
+  std::size_t queued() const;
+  void processQueued();  // deterministic mode: do all queued work now, on the caller's thread
+  void shutdown();       // finishes the queue and joins the thread
+  MappingStats stats() const;
+
+  // Culling rule for points created recently: returns true when the point should be removed.
+  static bool shouldCullRecentPoint(const MapPoint& p, std::uint64_t current_kf_id, int min_observations);
+
+ private:
+  void run();
+  void process(const KeyFramePtr& kf);
+  void cullRecentPoints(const KeyFramePtr& kf);
+  void createNewPoints(const KeyFramePtr& kf);
+  void fuseWithNeighbours(const KeyFramePtr& kf);
+  void cullKeyFrames(const KeyFramePtr& kf);
+
+  Map& map_;
+  MappingSettings settings_;
+  mutable std::mutex queue_mutex_;
+  std::condition_variable cv_;
+  std::deque<KeyFramePtr> queue_;
+  std::list<MapPointPtr> recent_points_;
+  std::atomic<bool> abort_ba_{false}, stop_{false}, idle_{true};
+  mutable std::mutex stats_mutex_;
+  MappingStats stats_;
+  std::thread thread_;
+};
+
+}  // namespace ilslam

@@ -1,0 +1,194 @@
+#include "ilslam/system.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <fstream>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "io/errors.hpp"
+
+namespace ilslam {
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+SensorModel makeSensor(const SystemSettings& s, const OrbExtractor& orb) {
+  SensorModel m;
+  m.camera = s.camera;
+  m.bf = s.camera.fx * s.virtual_baseline_m;
+  m.depth_threshold = s.depth_threshold_m;
+  m.scales = orb.scales();
+  m.sigma2 = orb.sigma2();
+  m.inv_sigma2 = orb.invSigma2();
+  m.levels = s.orb.levels;
+  m.log_scale_factor = std::log(s.orb.scale_factor);
+  m.min_x = 0, m.max_x = s.camera.width, m.min_y = 0, m.max_y = s.camera.height;
+  if (s.camera.distorted()) {  // bounds of the undistorted image
+    std::vector<cv::Point2f> corners{{0, 0}, {float(s.camera.width), 0}, {0, float(s.camera.height)},
+                                     {float(s.camera.width), float(s.camera.height)}},
+        und;
+    cv::undistortPoints(corners, und, s.camera.cameraMatrix(), s.camera.distortionCoeffs(), cv::noArray(),
+                        s.camera.cameraMatrix());
+    m.min_x = std::min(und[0].x, und[2].x), m.max_x = std::max(und[1].x, und[3].x);
+    m.min_y = std::min(und[0].y, und[1].y), m.max_y = std::max(und[2].y, und[3].y);
+  }
+  return m;
+}
+
+}  // namespace
+
+SystemSettings SystemSettings::load(const std::filesystem::path& file) {
+  SystemSettings s;
+  s.camera = loadCameraSettings(file);
+  YAML::Node root;
+  try {
+    std::ifstream in(file);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string text = ss.str();
+    if (text.rfind("%YAML:", 0) == 0) text.replace(0, text.find('\n'), "");
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(file, e.mark.line + 1, "invalid YAML: " + e.msg);
+  }
+  auto get = [&](const char* section, const char* key, auto& value) {
+    const YAML::Node n = root[section] ? root[section][key] : YAML::Node();
+    if (!n) return;
+    try {
+      value = n.as<std::decay_t<decltype(value)>>();
+    } catch (const YAML::Exception&) {
+      throw InputError(file, n.Mark().line + 1, fmt::format("key '{}.{}' has a wrong type", section, key));
+    }
+  };
+  get("orb", "features", s.orb.features);
+  get("orb", "scale_factor", s.orb.scale_factor);
+  get("orb", "levels", s.orb.levels);
+  get("orb", "fast_threshold", s.orb.fast_threshold);
+  get("orb", "fast_min_threshold", s.orb.fast_min_threshold);
+  get("tracking", "max_frames_between_keyframes", s.tracking.max_frames_between_keyframes);
+  get("tracking", "min_local_map_inliers", s.tracking.min_local_map_inliers);
+  get("tracking", "local_map_radius", s.tracking.local_map_radius);
+  get("mapping", "ba_window", s.mapping.ba_window);
+  get("mapping", "triangulation_neighbours", s.mapping.triangulation_neighbours);
+  get("mapping", "redundancy", s.mapping.redundancy);
+  get("rgbd", "virtual_baseline_m", s.virtual_baseline_m);
+  get("rgbd", "depth_threshold_m", s.depth_threshold_m);
+  // ORB-SLAM keys users already have.
+  if (root["ORBextractor.nFeatures"]) s.orb.features = root["ORBextractor.nFeatures"].as<int>();
+  if (root["ORBextractor.scaleFactor"]) s.orb.scale_factor = root["ORBextractor.scaleFactor"].as<double>();
+  if (root["ORBextractor.nLevels"]) s.orb.levels = root["ORBextractor.nLevels"].as<int>();
+  if (root["ORBextractor.iniThFAST"]) s.orb.fast_threshold = root["ORBextractor.iniThFAST"].as<int>();
+  if (root["ORBextractor.minThFAST"]) s.orb.fast_min_threshold = root["ORBextractor.minThFAST"].as<int>();
+  if (s.orb.features < 100 || s.orb.levels < 1 || s.orb.scale_factor <= 1.0)
+    throw InputError(file, 0, "orb: features must be >= 100, levels >= 1 and scale_factor > 1");
+  return s;
+}
+
+std::string SystemSettings::toYaml() const {
+  return cameraSettingsYaml(camera) +
+         fmt::format("orb:\n  features: {}\n  scale_factor: {}\n  levels: {}\n  fast_threshold: {}\n"
+                     "  fast_min_threshold: {}\ntracking:\n  max_frames_between_keyframes: {}\n"
+                     "  min_local_map_inliers: {}\n  local_map_radius: {}\nmapping:\n  ba_window: {}\n"
+                     "  triangulation_neighbours: {}\n  redundancy: {}\nrgbd:\n  virtual_baseline_m: {}\n"
+                     "  depth_threshold_m: {}\ndeterministic: {}\n",
+                     orb.features, orb.scale_factor, orb.levels, orb.fast_threshold, orb.fast_min_threshold,
+                     tracking.max_frames_between_keyframes, tracking.min_local_map_inliers, tracking.local_map_radius,
+                     mapping.ba_window, mapping.triangulation_neighbours, mapping.redundancy, virtual_baseline_m,
+                     depth_threshold_m, deterministic);
+}
+
+System::System(const SystemSettings& settings)
+    : settings_(settings), extractor_(settings.orb) {
+  settings_.camera.validate();
+  sensor_ = makeSensor(settings_, extractor_);
+  map_ = std::make_unique<Map>();
+  mapper_ = std::make_unique<LocalMapper>(*map_, settings_.mapping, !settings_.deterministic);
+  tracker_ = std::make_unique<Tracker>(*map_, *mapper_, settings_.tracking);
+}
+
+System::~System() { shutdown(); }
+
+void System::shutdown() {
+  if (shut_down_) return;
+  shut_down_ = true;
+  mapper_->shutdown();
+}
+
+TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double timestamp, const cv::Mat& dynamic_mask) {
+  if (shut_down_) throw std::logic_error("System::track called after shutdown()");
+  if (bgr.empty() || depth.empty()) throw std::invalid_argument("System::track: empty colour or depth image");
+  if (bgr.size() != depth.size() || depth.type() != CV_32FC1)
+    throw std::invalid_argument(fmt::format("System::track: depth must be CV_32F of the colour image's size ({}x{})",
+                                            bgr.cols, bgr.rows));
+  if (bgr.cols != settings_.camera.width || bgr.rows != settings_.camera.height)
+    throw std::invalid_argument(fmt::format("System::track: image is {}x{} but the camera is {}x{}", bgr.cols, bgr.rows,
+                                            settings_.camera.width, settings_.camera.height));
+  TrackOutput out;
+  auto t0 = std::chrono::steady_clock::now();
+  cv::Mat gray;
+  if (bgr.channels() == 3) cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+  else gray = bgr;
+  auto frame = std::make_unique<Frame>(next_frame_id_++, timestamp, gray, depth, dynamic_mask, extractor_, &sensor_);
+  out.extraction_ms = msSince(t0);
+  t0 = std::chrono::steady_clock::now();
+  const Tracker::Result r = tracker_->track(std::move(frame));
+  out.tracking_ms = msSince(t0);
+  if (settings_.deterministic) {
+    t0 = std::chrono::steady_clock::now();
+    mapper_->processQueued();
+    out.mapping_ms = msSince(t0);
+  }
+  out.state = r.state;
+  out.T_wc = r.T_cw.inverse();
+  out.keyframe = r.keyframe;
+  out.inliers = r.inliers;
+  return out;
+}
+
+Eigen::Isometry3d System::keyFramePose(const KeyFrame* kf) const {
+  // A culled keyframe is placed relative to its parent (recursively up to a live one).
+  Eigen::Isometry3d T_rel = Eigen::Isometry3d::Identity();
+  int guard = 0;
+  while (kf->isBad() && kf->parent() && guard++ < 10000) {
+    T_rel = T_rel * kf->poseRelativeToParent();
+    kf = kf->parent();
+  }
+  return T_rel * kf->pose();
+}
+
+Trajectory System::cameraTrajectory() const {
+  Trajectory t;
+  for (const auto& r : tracker_->records()) {
+    if (!r.tracked || !r.reference) continue;
+    const Eigen::Isometry3d T_cw = r.T_c_ref * keyFramePose(r.reference);
+    t.push_back(StampedPose::fromIsometry(r.timestamp, T_cw.inverse()));
+  }
+  return t;
+}
+
+Trajectory System::keyFrameTrajectory() const {
+  Trajectory t;
+  for (const auto& kf : map_->keyFrames()) t.push_back(StampedPose::fromIsometry(kf->timestamp, kf->poseInverse()));
+  return t;
+}
+
+SystemStats System::stats() const {
+  SystemStats s;
+  s.frames = tracker_->records().size();
+  for (const auto& r : tracker_->records()) s.frames_tracked += r.tracked;
+  s.keyframes = map_->keyFrameCount();
+  s.map_points = map_->mapPointCount();
+  s.lost_events = tracker_->lostEvents();
+  s.relocalisations = tracker_->relocalisations();
+  s.mapping = mapper_->stats();
+  return s;
+}
+
+}  // namespace ilslam

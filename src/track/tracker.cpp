@@ -1,0 +1,318 @@
+#include "track/tracker.hpp"
+
+#include <algorithm>
+#include <map>
+#include <opencv2/calib3d.hpp>
+#include <set>
+
+#include "match/matcher.hpp"
+#include "optimize/pose_optimizer.hpp"
+
+namespace ilslam {
+
+const char* toString(TrackingState s) {
+  switch (s) {
+    case TrackingState::NotInitialized: return "not_initialized";
+    case TrackingState::Ok: return "ok";
+    case TrackingState::Lost: return "lost";
+  }
+  return "?";
+}
+
+Tracker::Tracker(Map& map, LocalMapper& mapper, const TrackingSettings& settings)
+    : map_(map), mapper_(mapper), settings_(settings) {}
+
+Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
+  Frame& f = *frame;
+  Result r;
+  bool ok = false;
+  if (state_ == TrackingState::NotInitialized) {
+    ok = initialize(f);
+    r.keyframe = ok;
+  } else {
+    if (last_) {  // points fused or culled since the last frame
+      for (auto& p : last_->points)
+        if (p && p->isBad()) p = p->replacement();
+    }
+    if (state_ == TrackingState::Ok) {
+      ok = (velocity_ && trackWithMotionModel(f)) || trackReferenceKeyFrame(f);
+    } else {
+      ok = relocalise(f);
+      r.relocalised = ok;
+    }
+    if (ok) {
+      r.inliers = trackLocalMap(f);
+      const bool recently_relocalised = f.id < last_relocalisation_frame_ + 30 && relocalisations_ > 0;
+      ok = r.inliers >= (recently_relocalised ? 50 : settings_.min_local_map_inliers);
+    }
+    if (ok) {
+      if (last_) velocity_ = f.T_cw * last_->T_cw.inverse();
+      if (needKeyFrame(f, r.inliers)) {
+        createKeyFrame(f);
+        r.keyframe = true;
+      }
+      for (std::size_t i = 0; i < f.size(); ++i)
+        if (f.outlier[i]) f.points[i] = nullptr;
+    } else {
+      if (state_ == TrackingState::Ok) ++lost_events_;
+      velocity_.reset();
+    }
+  }
+  if (ok) state_ = TrackingState::Ok;
+  else if (state_ != TrackingState::NotInitialized) state_ = TrackingState::Lost;
+
+  TrackedFrameRecord rec;
+  rec.timestamp = f.timestamp;
+  rec.tracked = ok;
+  if (ok && reference_) {
+    rec.reference = reference_.get();
+    rec.T_c_ref = f.T_cw * reference_->poseInverse();
+    f.reference = reference_;
+  }
+  records_.push_back(rec);
+  r.state = state_;
+  r.T_cw = f.T_cw;
+  if (ok) last_ = std::move(frame);
+  return r;
+}
+
+bool Tracker::initialize(Frame& f) {
+  int with_depth = 0;
+  for (float d : f.depth) with_depth += d > 0;
+  if (static_cast<int>(f.size()) < settings_.min_init_keypoints || with_depth < settings_.min_init_depth_keypoints)
+    return false;
+  f.T_cw = Eigen::Isometry3d::Identity();
+  auto kf = std::make_shared<KeyFrame>(map_.nextKeyFrameId(), f);
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (f.depth[i] <= 0) continue;
+    auto p = std::make_shared<MapPoint>(map_.nextMapPointId(), f.unprojectCamera(i), kf.get());
+    p->addObservation(kf.get(), i);
+    kf->addMapPoint(p, i);
+    p->updateDescriptor();
+    p->updateNormalAndDepth();
+    map_.addMapPoint(p);
+    f.points[i] = p;
+  }
+  map_.addKeyFrame(kf);
+  mapper_.insertKeyFrame(kf);
+  reference_ = kf;
+  local_keyframes_ = {kf.get()};
+  local_points_ = kf->validMapPoints();
+  last_keyframe_frame_ = f.id;
+  return true;
+}
+
+int Tracker::discardOutliers(Frame& f) {
+  int kept = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (!f.points[i]) continue;
+    if (f.outlier[i]) {
+      f.points[i] = nullptr;
+      f.outlier[i] = 0;
+    } else if (f.points[i]->observationCount() > 0) {
+      ++kept;
+    }
+  }
+  return kept;
+}
+
+bool Tracker::trackWithMotionModel(Frame& f) {
+  f.T_cw = *velocity_ * last_->T_cw;
+  std::fill(f.points.begin(), f.points.end(), nullptr);
+  int n = matchByProjection(f, *last_, 7.0);
+  if (n < 20) {
+    std::fill(f.points.begin(), f.points.end(), nullptr);
+    n = matchByProjection(f, *last_, 14.0);
+  }
+  if (n < 20) return false;
+  optimizePose(f);
+  return discardOutliers(f) >= 10;
+}
+
+bool Tracker::trackReferenceKeyFrame(Frame& f) {
+  if (!reference_ || reference_->isBad()) return false;
+  std::vector<MapPointPtr> matches;
+  if (matchByDescriptor(*reference_, f, 0.7, matches) < 15) return false;
+  f.points = matches;
+  f.T_cw = last_ ? last_->T_cw : reference_->pose();
+  optimizePose(f);
+  return discardOutliers(f) >= 10;
+}
+
+void Tracker::updateLocalMap(Frame& f) {
+  // Keyframes that see the frame's points, weighted by how many; plus their best neighbours and tree relatives.
+  std::map<KeyFrame*, int> counter;
+  for (const auto& p : f.points) {
+    if (!p || p->isBad()) continue;
+    for (const auto& [kf, idx] : p->observations())
+      if (!kf->isBad()) counter[kf]++;
+  }
+  if (counter.empty()) return;
+  std::vector<std::pair<int, KeyFrame*>> ranked;
+  for (auto& [kf, n] : counter) ranked.emplace_back(n, kf);
+  std::sort(ranked.begin(), ranked.end(),
+            [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second->id < b.second->id; });
+  std::set<KeyFrame*> in;
+  local_keyframes_.clear();
+  auto add = [&](KeyFrame* kf) {
+    if (kf && !kf->isBad() && local_keyframes_.size() < 80 && in.insert(kf).second) local_keyframes_.push_back(kf);
+  };
+  for (auto& [n, kf] : ranked) add(kf);
+  const std::size_t first_ring = local_keyframes_.size();
+  for (std::size_t k = 0; k < first_ring; ++k) {
+    KeyFrame* kf = local_keyframes_[k];
+    for (KeyFrame* n : kf->bestCovisible(10)) add(n);
+    for (KeyFrame* c : kf->children()) add(c);
+    add(kf->parent());
+  }
+  if (auto ref = map_.find(ranked.front().second)) {
+    reference_ = ref;
+  }
+  std::set<MapPoint*> seen;
+  local_points_.clear();
+  for (KeyFrame* kf : local_keyframes_)
+    for (const auto& p : kf->validMapPoints())
+      if (seen.insert(p.get()).second) local_points_.push_back(p);
+}
+
+int Tracker::trackLocalMap(Frame& f) {
+  updateLocalMap(f);
+  // Points already matched are not searched again.
+  std::set<MapPoint*> matched;
+  for (const auto& p : f.points)
+    if (p) matched.insert(p.get());
+  std::vector<MapPointPtr> candidates;
+  for (const auto& p : local_points_)
+    if (!matched.count(p.get())) candidates.push_back(p);
+  for (const auto& p : f.points)
+    if (p) {
+      p->increaseVisible();
+    }
+  const bool recently = relocalisations_ > 0 && f.id < last_relocalisation_frame_ + 2;
+  matchByProjection(f, candidates, recently ? 5.0 : settings_.local_map_radius);
+  optimizePose(f);
+  int inliers = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (!f.points[i]) continue;
+    if (!f.outlier[i]) {
+      f.points[i]->increaseFound();
+      if (f.points[i]->observationCount() > 0) ++inliers;
+    }
+  }
+  return inliers;
+}
+
+bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
+  const std::size_t kfs = map_.keyFrameCount();
+  const int ref_matches = reference_ ? reference_->trackedMapPoints(kfs <= 2 ? 2 : 3) : 0;
+  int tracked_close = 0, untracked_close = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    if (f.depth[i] <= 0 || f.depth[i] > f.sensor->depth_threshold) continue;
+    if (f.points[i] && !f.outlier[i]) ++tracked_close;
+    else ++untracked_close;
+  }
+  const bool need_close = tracked_close < 100 && untracked_close > 70;
+  const double ratio = kfs < 2 ? 0.4 : 0.75;
+  const bool c1a = f.id >= last_keyframe_frame_ + settings_.max_frames_between_keyframes;
+  const bool c1b = mapper_.idle();
+  const bool c1c = inliers < 0.25 * ref_matches || need_close;
+  const bool c2 = (inliers < ratio * ref_matches || need_close) && inliers > 15;
+  if (!((c1a || c1b || c1c) && c2)) return false;
+  return mapper_.idle() || mapper_.queued() < 3;
+}
+
+void Tracker::createKeyFrame(Frame& f) {
+  auto kf = std::make_shared<KeyFrame>(map_.nextKeyFrameId(), f);
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (f.points[i] && !f.outlier[i]) kf->addMapPoint(f.points[i], i);
+  // New points from depth, nearest first: all close ones, and at least `close_points_created` in any case.
+  std::vector<std::pair<float, std::size_t>> by_depth;
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (f.depth[i] > 0) by_depth.emplace_back(f.depth[i], i);
+  std::sort(by_depth.begin(), by_depth.end());
+  const Eigen::Isometry3d T_wc = f.T_cw.inverse();
+  int created = 0, considered = 0;
+  for (auto [d, i] : by_depth) {
+    const bool has = f.points[i] && !f.outlier[i] && f.points[i]->observationCount() > 0;
+    if (!has) {
+      auto p = std::make_shared<MapPoint>(map_.nextMapPointId(), T_wc * f.unprojectCamera(i), kf.get());
+      p->addObservation(kf.get(), i);
+      kf->addMapPoint(p, i);
+      p->updateDescriptor();
+      p->updateNormalAndDepth();
+      map_.addMapPoint(p);
+      f.points[i] = p;
+      f.outlier[i] = 0;
+      ++created;
+    }
+    ++considered;
+    if (d > f.sensor->depth_threshold && considered > settings_.close_points_created) break;
+  }
+  map_.addKeyFrame(kf);
+  mapper_.insertKeyFrame(kf);
+  reference_ = kf;
+  last_keyframe_frame_ = f.id;
+}
+
+bool Tracker::relocalise(Frame& f) {
+  const auto kfs = map_.keyFrames();
+  if (kfs.empty()) return false;
+  // Candidates: the most recent keyframes and an even sample of the older ones.
+  std::vector<KeyFramePtr> candidates;
+  const std::size_t n = settings_.relocalisation_candidates;
+  if (kfs.size() <= n) candidates = kfs;
+  else {
+    for (std::size_t k = 0; k < n / 2; ++k) candidates.push_back(kfs[kfs.size() - 1 - k]);
+    const double step = static_cast<double>(kfs.size() - n / 2) / (n - n / 2);
+    for (std::size_t k = 0; k < n - n / 2; ++k) candidates.push_back(kfs[static_cast<std::size_t>(k * step)]);
+  }
+  const PinholeCamera& c = f.sensor->camera;
+  for (const auto& kf : candidates) {
+    std::vector<MapPointPtr> matches;
+    if (matchByDescriptor(*kf, f, 0.75, matches) < 15) continue;
+    std::vector<cv::Point3f> obj;
+    std::vector<cv::Point2f> img;
+    std::vector<std::size_t> idx;
+    for (std::size_t i = 0; i < f.size(); ++i)
+      if (matches[i]) {
+        const Eigen::Vector3d p = matches[i]->position();
+        obj.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+        img.push_back(f.keys[i].pt);
+        idx.push_back(i);
+      }
+    cv::Mat rvec, tvec;
+    std::vector<int> inl;
+    if (!cv::solvePnPRansac(obj, img, c.cameraMatrix(), cv::noArray(), rvec, tvec, false, 300, 4.0f, 0.99, inl) ||
+        inl.size() < 10)
+      continue;
+    cv::Mat R;
+    cv::Rodrigues(rvec, R);
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) T.linear()(a, b) = R.at<double>(a, b);
+      T.translation()[a] = tvec.at<double>(a);
+    }
+    f.T_cw = T;
+    std::fill(f.points.begin(), f.points.end(), nullptr);
+    for (int k : inl) f.points[idx[k]] = matches[idx[k]];
+    int good = optimizePose(f);
+    if (good < 10) continue;
+    discardOutliers(f);
+    if (good < 50) {
+      std::vector<char> already(f.size(), 0);
+      for (std::size_t i = 0; i < f.size(); ++i) already[i] = f.points[i] != nullptr;
+      matchByProjection(f, *kf, already, 10.0, 100);
+      good = optimizePose(f);
+      discardOutliers(f);
+    }
+    if (good >= 50) {
+      reference_ = kf;
+      last_relocalisation_frame_ = f.id;
+      ++relocalisations_;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace ilslam

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 
 #include "io/trajectory_io.hpp"
@@ -94,11 +95,16 @@ RunSummary runDataset(const RunOptions& o) {
   const std::size_t n = o.max_frames ? std::min(o.max_frames, ds.size()) : ds.size();
   ProgressBar bar("run");
   const auto start = std::chrono::steady_clock::now();
+  // Image decoding overlaps with tracking: the next frame is loaded on another thread meanwhile.
+  auto load = [&ds](std::size_t i) { return std::async(std::launch::async, [&ds, i] { return ds.load(i); }); };
+  std::future<RgbdFrame> next = n > 0 ? load(0) : std::future<RgbdFrame>();
   for (std::size_t i = 0; i < n; ++i) {
     RgbdFrame f;
     try {
-      f = ds.load(i);
+      f = next.get();
+      if (i + 1 < n) next = load(i + 1);
     } catch (const InputError& e) {
+      if (i + 1 < n) next = load(i + 1);
       // Real recordings have unreadable frames now and then: skip them, keep going.
       spdlog::warn("skipping frame {}: {}", i, e.what());
       ++summary.skipped_frames;

@@ -82,7 +82,7 @@ void KeyFrame::sortConnections() {
 }
 
 void KeyFrame::updateConnections() {
-  std::map<KeyFrame*, int> counter;
+  std::map<KeyFrame*, int, KeyFrameIdLess> counter;
   for (const auto& p : mapPoints()) {
     if (!p || p->isBad()) continue;
     for (const auto& [kf, idx] : p->observations())
@@ -92,7 +92,7 @@ void KeyFrame::updateConnections() {
   // Link to every keyframe sharing at least 15 points (or the best one when none does).
   KeyFrame* best = nullptr;
   int best_w = 0;
-  std::map<KeyFrame*, int> kept;
+  std::map<KeyFrame*, int, KeyFrameIdLess> kept;
   for (auto& [kf, w] : counter) {
     if (w > best_w || (w == best_w && best && kf->id < best->id)) best = kf, best_w = w;
     if (w >= 15) kept[kf] = w;
@@ -129,7 +129,7 @@ KeyFrame* KeyFrame::parent() const {
   std::lock_guard<std::mutex> l(graph_mutex_);
   return parent_;
 }
-std::set<KeyFrame*> KeyFrame::children() const {
+std::set<KeyFrame*, KeyFrameIdLess> KeyFrame::children() const {
   std::lock_guard<std::mutex> l(graph_mutex_);
   return children_;
 }
@@ -162,8 +162,8 @@ void KeyFrame::setNotErase(bool v) {
 }
 
 void KeyFrame::setBad() {
-  std::map<KeyFrame*, int> connections;
-  std::set<KeyFrame*> children;
+  std::map<KeyFrame*, int, KeyFrameIdLess> connections;
+  std::set<KeyFrame*, KeyFrameIdLess> children;
   KeyFrame* parent;
   {
     std::lock_guard<std::mutex> l(graph_mutex_);
@@ -181,7 +181,7 @@ void KeyFrame::setBad() {
     if (auto p = mapPoint(i)) p->eraseObservation(this);
   // Re-attach children: each to the candidate parent (this one's parent or an already re-attached sibling) with
   // which it shares the most points.
-  std::set<KeyFrame*> candidates;
+  std::set<KeyFrame*, KeyFrameIdLess> candidates;
   if (parent) candidates.insert(parent);
   while (!children.empty()) {
     KeyFrame *best_child = nullptr, *best_parent = nullptr;

@@ -51,7 +51,7 @@ class KeyFrame {
   void addConnection(KeyFrame* other, int weight);
   void eraseConnection(KeyFrame* other);
   KeyFrame* parent() const;
-  std::set<KeyFrame*> children() const;
+  std::set<KeyFrame*, KeyFrameIdLess> children() const;
   void setParent(KeyFrame* p);
   void eraseChild(KeyFrame* c);
   void addChild(KeyFrame* c);
@@ -70,10 +70,10 @@ class KeyFrame {
   Eigen::Isometry3d T_cw_ = Eigen::Isometry3d::Identity();
   std::vector<MapPointPtr> points_;
   FeatureGrid grid_;
-  std::map<KeyFrame*, int> connections_;
+  std::map<KeyFrame*, int, KeyFrameIdLess> connections_;
   std::vector<KeyFrame*> ordered_;
   KeyFrame* parent_ = nullptr;
-  std::set<KeyFrame*> children_;
+  std::set<KeyFrame*, KeyFrameIdLess> children_;
   bool bad_ = false, not_erase_ = false, to_erase_ = false;
   Eigen::Isometry3d T_cp_ = Eigen::Isometry3d::Identity();
 };

@@ -8,6 +8,8 @@
 
 namespace ilslam {
 
+bool KeyFrameIdLess::operator()(const KeyFrame* a, const KeyFrame* b) const { return a->id < b->id; }
+
 MapPoint::MapPoint(std::uint64_t id_, const Eigen::Vector3d& p, KeyFrame* reference)
     : id(id_), first_keyframe_id(reference ? reference->id : 0), position_(p), reference_(reference) {}
 
@@ -42,7 +44,7 @@ void MapPoint::eraseObservation(KeyFrame* kf) {
   if (now_bad) setBad();
 }
 
-std::map<KeyFrame*, std::size_t> MapPoint::observations() const {
+Observations MapPoint::observations() const {
   std::lock_guard<std::mutex> l(mutex_);
   return observations_;
 }
@@ -85,7 +87,7 @@ void MapPoint::updateDescriptor() {
 }
 
 void MapPoint::updateNormalAndDepth() {
-  std::map<KeyFrame*, std::size_t> obs;
+  Observations obs;
   KeyFrame* ref;
   Eigen::Vector3d p;
   {
@@ -152,7 +154,7 @@ bool MapPoint::isBad() const {
 }
 
 void MapPoint::setBad() {
-  std::map<KeyFrame*, std::size_t> obs;
+  Observations obs;
   {
     std::lock_guard<std::mutex> l(mutex_);
     if (bad_) return;
@@ -165,7 +167,7 @@ void MapPoint::setBad() {
 
 void MapPoint::replaceWith(const std::shared_ptr<MapPoint>& other) {
   if (!other || other.get() == this) return;
-  std::map<KeyFrame*, std::size_t> obs;
+  Observations obs;
   int visible, found;
   {
     std::lock_guard<std::mutex> l(mutex_);

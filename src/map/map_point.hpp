@@ -12,6 +12,12 @@ namespace ilslam {
 
 class KeyFrame;
 
+// Keyframes ordered by id, not by address, so that iterating observations is the same in every run.
+struct KeyFrameIdLess {
+  bool operator()(const KeyFrame* a, const KeyFrame* b) const;
+};
+using Observations = std::map<KeyFrame*, std::size_t, KeyFrameIdLess>;
+
 class MapPoint {
  public:
   MapPoint(std::uint64_t id, const Eigen::Vector3d& position, KeyFrame* reference);
@@ -25,7 +31,7 @@ class MapPoint {
   // Observations: keyframe -> keypoint index. KeyFrames stay alive as long as the Map (see Map).
   void addObservation(KeyFrame* kf, std::size_t index);
   void eraseObservation(KeyFrame* kf);  // marks the point bad when fewer than 2 observations remain
-  std::map<KeyFrame*, std::size_t> observations() const;
+  Observations observations() const;
   int observationCount() const;
   bool observedBy(const KeyFrame* kf) const;
   int indexIn(const KeyFrame* kf) const;  // -1 when not observed
@@ -52,7 +58,7 @@ class MapPoint {
  private:
   mutable std::mutex mutex_;
   Eigen::Vector3d position_;
-  std::map<KeyFrame*, std::size_t> observations_;
+  Observations observations_;
   int observation_count_ = 0;  // depth observations count twice (monocular + virtual right), as ORB-SLAM
   cv::Mat descriptor_;
   Eigen::Vector3d normal_ = Eigen::Vector3d::Zero();

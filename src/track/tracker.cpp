@@ -141,7 +141,7 @@ bool Tracker::trackReferenceKeyFrame(Frame& f) {
 
 void Tracker::updateLocalMap(Frame& f) {
   // Keyframes that see the frame's points, weighted by how many; plus their best neighbours and tree relatives.
-  std::map<KeyFrame*, int> counter;
+  std::map<KeyFrame*, int, KeyFrameIdLess> counter;
   for (const auto& p : f.points) {
     if (!p || p->isBad()) continue;
     for (const auto& [kf, idx] : p->observations())
@@ -152,7 +152,7 @@ void Tracker::updateLocalMap(Frame& f) {
   for (auto& [kf, n] : counter) ranked.emplace_back(n, kf);
   std::sort(ranked.begin(), ranked.end(),
             [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second->id < b.second->id; });
-  std::set<KeyFrame*> in;
+  std::set<KeyFrame*, KeyFrameIdLess> in;
   local_keyframes_.clear();
   auto add = [&](KeyFrame* kf) {
     if (kf && !kf->isBad() && local_keyframes_.size() < 80 && in.insert(kf).second) local_keyframes_.push_back(kf);

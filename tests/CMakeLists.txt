@@ -11,6 +11,7 @@ add_executable(ilslam_tests
   test_cli.cpp
   test_sim.cpp
   test_yolo.cpp
+  test_slam.cpp
   helpers/temp_dir.cpp
 )
 target_include_directories(ilslam_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})

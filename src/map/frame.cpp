@@ -51,6 +51,18 @@ Frame::Frame(std::uint64_t id_, double timestamp_, const cv::Mat& gray, const cv
   grid.build(keys, *sensor);
 }
 
+Frame::Frame(std::uint64_t id_, double timestamp_, std::vector<cv::KeyPoint> keys_, cv::Mat descriptors_,
+             std::vector<float> depth_, const SensorModel* sensor_)
+    : id(id_), timestamp(timestamp_), sensor(sensor_), keys(std::move(keys_)), descriptors(std::move(descriptors_)),
+      depth(std::move(depth_)) {
+  u_right.assign(keys.size(), -1.0f);
+  for (std::size_t k = 0; k < keys.size(); ++k)
+    if (depth[k] > 0) u_right[k] = static_cast<float>(keys[k].pt.x - sensor->bf / depth[k]);
+  points.assign(keys.size(), nullptr);
+  outlier.assign(keys.size(), 0);
+  grid.build(keys, *sensor);
+}
+
 void FeatureGrid::build(const std::vector<cv::KeyPoint>& keys, const SensorModel& sensor) {
   sensor_ = &sensor;
   cells_.assign(kCols * kRows, {});

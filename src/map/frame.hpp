@@ -36,6 +36,10 @@ class Frame {
   Frame(std::uint64_t id, double timestamp, const cv::Mat& gray, const cv::Mat& depth, const cv::Mat& exclude,
         const OrbExtractor& extractor, const SensorModel* sensor);
 
+  // A frame from given (undistorted) keypoints, descriptors and depths: for synthetic scenes and tests.
+  Frame(std::uint64_t id, double timestamp, std::vector<cv::KeyPoint> keys, cv::Mat descriptors,
+        std::vector<float> depth, const SensorModel* sensor);
+
   std::uint64_t id;
   double timestamp;
   const SensorModel* sensor;

@@ -1,5 +1,6 @@
 #include "match/matcher.hpp"
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
 
@@ -30,9 +31,38 @@ bool projectInFrustum(const MapPoint& p, const Eigen::Isometry3d& T_cw, const Se
   return true;
 }
 
+namespace {
+
+// ORB-SLAM's rotation consistency check: matches between two views of a rigid scene rotate their keypoints by
+// about the same angle; only the three most common angle-difference bins (of 30) are kept.
+void keepConsistentRotations(std::vector<std::pair<std::size_t, float>>& matched, std::vector<MapPointPtr>& points) {
+  constexpr int kBins = 30;
+  std::vector<std::vector<std::size_t>> bins(kBins);
+  for (const auto& [idx, delta] : matched) {
+    float rot = delta;
+    if (rot < 0) rot += 360.f;
+    bins[std::min(kBins - 1, static_cast<int>(rot * kBins / 360.f))].push_back(idx);
+  }
+  std::vector<int> order(kBins);
+  for (int b = 0; b < kBins; ++b) order[b] = b;
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return bins[a].size() != bins[b].size() ? bins[a].size() > bins[b].size() : a < b;
+  });
+  const std::size_t top = bins[order[0]].size();
+  for (int k = 0; k < kBins; ++k) {
+    // The 2nd and 3rd bins count only when they hold at least a tenth of the first.
+    const bool keep = k == 0 || (k < 3 && bins[order[k]].size() >= 0.1 * top);
+    if (keep) continue;
+    for (std::size_t idx : bins[order[k]]) points[idx] = nullptr;
+  }
+}
+
+}  // namespace
+
 int matchByProjection(Frame& cur, const Frame& last, double th) {
   const SensorModel& s = *cur.sensor;
   int matches = 0;
+  std::vector<std::pair<std::size_t, float>> matched;
   for (std::size_t i = 0; i < last.size(); ++i) {
     const MapPointPtr& p = last.points[i];
     if (!p || last.outlier[i] || p->isBad()) continue;
@@ -56,9 +86,11 @@ int matchByProjection(Frame& cur, const Frame& last, double th) {
     }
     if (best <= kMatchThresholdHigh) {
       cur.points[best_i] = p;
-      ++matches;
+      matched.emplace_back(best_i, last.keys[i].angle - cur.keys[best_i].angle);
     }
   }
+  keepConsistentRotations(matched, cur.points);
+  for (const auto& p : cur.points) matches += p != nullptr;
   return matches;
 }
 

@@ -4,6 +4,7 @@ add_executable(ilslam_cli
   cmd_eval.cpp
   cmd_sim.cpp
   cmd_run.cpp
+  cmd_odometry.cpp
   run_pipeline.cpp
   progress.cpp
   shared_paths.cpp

@@ -21,6 +21,14 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("--out", *out, "results folder")->capture_default_str();
   cmd->add_flag("--deterministic", o->deterministic, "local mapping inline: the same input gives the same trajectory");
   cmd->add_option("--max-frames", o->max_frames, "stop after this many frames (0: all)");
+  cmd->add_flag("--no-dynamic", o->no_dynamic, "no dynamic-object removal (the ORB-SLAM3-like baseline)");
+  cmd->add_option("--detections", o->detections, "precomputed detections (timestamp class score x1 y1 x2 y2)")
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--model", o->model, "YOLOv8 ONNX detector (default: SHARED/models/yolov8n_deq_fp32_320.onnx)");
+  cmd->add_option("--detector-backend", o->backend, "auto, onnxruntime or opencv");
+  cmd->add_flag("--async-detection", o->asynchronous, "never wait for the detector: use the latest finished boxes");
+  cmd->add_flag("--segmentation", o->segmentation, "use instance masks (a -seg model) instead of boxes");
+  cmd->add_flag("--no-epipolar", o->no_epipolar, "skip the epipolar check (step 2)");
   cmd->callback([o, out] {
     o->out = *out;
     const RunSummary s = runDataset(*o);

@@ -9,5 +9,6 @@ void addEvalCommand(CLI::App& app);
 void addSimCommand(CLI::App& app);
 void addRunCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
+void addOdometryCommand(CLI::App& app);
 
 }  // namespace ilslam::cli

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   ilslam::cli::addSimCommand(app);
   ilslam::cli::addRunCommand(app);
   ilslam::cli::addDemoCommand(app);
+  ilslam::cli::addOdometryCommand(app);
 
   try {
     app.parse(argc, argv);

@@ -10,7 +10,10 @@
 #include <future>
 #include <nlohmann/json.hpp>
 
+#include "dynamic/detections_file.hpp"
 #include "io/trajectory_io.hpp"
+#include "shared_paths.hpp"
+#include <opencv2/imgcodecs.hpp>
 #include "io/tum_dataset.hpp"
 #include "progress.hpp"
 
@@ -82,16 +85,50 @@ SystemSettings settingsFor(const RunOptions& o) {
 RunSummary runDataset(const RunOptions& o) {
   SystemSettings settings = settingsFor(o);
   settings.deterministic = o.deterministic;
+  RunSummary summary;
+  std::optional<DetectionsFile> detections;
+  if (o.no_dynamic) {
+    settings.dynamic.enabled = false;
+    summary.detector_source = "none";
+  } else {
+    if (o.no_epipolar) settings.dynamic.epipolar = false;
+    if (o.segmentation) settings.dynamic.use_masks = true;
+    if (o.asynchronous) settings.detector.asynchronous = true;
+    if (!o.backend.empty()) settings.detector.backend = o.backend;
+    if (!o.detections.empty()) {
+      detections = DetectionsFile::read(o.detections);
+      settings.detector.model.clear();
+      summary.detector_source = "file";
+    } else {
+      if (!o.model.empty()) settings.detector.model = o.model;
+      if (settings.detector.model.empty()) {
+        const fs::path fallback = defaultSharedDir() / "models" /
+                                  (o.segmentation ? "yolov8n-seg_deq_fp32_320.onnx" : "yolov8n_deq_fp32_320.onnx");
+        std::error_code ec;
+        if (fs::is_regular_file(fallback, ec)) settings.detector.model = fallback;
+        else spdlog::warn("no detector model given or found ({}): only the epipolar check removes dynamic points",
+                          fallback.string());
+      }
+    }
+  }
   DatasetOptions dopt;
   dopt.associations = o.associations;
   dopt.depth_factor = settings.camera.depth_factor;
   const TumDataset ds = TumDataset::open(o.dataset, dopt);
   if (!o.out.empty()) fs::create_directories(o.out);
 
-  RunSummary summary;
   summary.camera_name = settings.camera.name;
+  const fs::path masks_dir = o.dataset / "masks";
+  std::error_code mec;
+  const bool have_masks = fs::is_directory(masks_dir, mec) && settings.dynamic.enabled;
+  settings.collect_removal_details = have_masks;
   System system(settings);
-  std::vector<double> extraction, tracking, frame_ms;
+  if (summary.detector_source.empty())
+    summary.detector_source = settings.detector.model.empty() ? "none" : fs::path(settings.detector.model).filename().string();
+  std::vector<double> detector_ms;
+  double removed1 = 0, removed2 = 0;
+  RemovalQuality quality;
+  std::vector<double> extraction, tracking, extraction_tracking, frame_ms;
   const std::size_t n = o.max_frames ? std::min(o.max_frames, ds.size()) : ds.size();
   ProgressBar bar("run");
   const auto start = std::chrono::steady_clock::now();
@@ -111,10 +148,35 @@ RunSummary runDataset(const RunOptions& o) {
       continue;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    const TrackOutput out = system.track(f.rgb, f.depth, f.timestamp);
+    std::vector<Detection> file_dets;
+    FrameInput input;
+    if (detections) {
+      file_dets = detections->at(f.timestamp);
+      input.detections = &file_dets;
+    }
+    const TrackOutput out = system.track(f.rgb, f.depth, f.timestamp, input);
+    if (out.detection_ran) detector_ms.push_back(out.detector_ms);
+    removed1 += out.removed_by_regions;
+    removed2 += out.removed_by_epipolar;
+    if (settings.dynamic.enabled) summary.epipolar_outcomes[toString(out.epipolar)]++;
+    if (have_masks && !out.raw_points.empty()) {
+      const cv::Mat m = cv::imread((masks_dir / ds.record(i).rgb.filename()).string(), cv::IMREAD_UNCHANGED);
+      if (!m.empty())
+        for (std::size_t k = 0; k < out.raw_points.size(); ++k) {
+          const int x = std::clamp(cvRound(out.raw_points[k].x), 0, m.cols - 1),
+                    y = std::clamp(cvRound(out.raw_points[k].y), 0, m.rows - 1);
+          const bool dynamic = m.at<uint8_t>(y, x) != 0;
+          ++quality.keypoints;
+          quality.dynamic += dynamic;
+          quality.dynamic_removed += dynamic && out.removal[k] != 0;
+          if (out.removal[k] == 1) ++quality.removed_step1, quality.removed_step1_static += !dynamic;
+          if (out.removal[k] == 2) ++quality.removed_step2, quality.removed_step2_static += !dynamic;
+        }
+    }
     frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     extraction.push_back(out.extraction_ms);
     tracking.push_back(out.tracking_ms);
+    extraction_tracking.push_back(out.extraction_ms + out.tracking_ms);
     if (o.progress) bar.update(i + 1, n);
   }
   if (o.progress) bar.finish();
@@ -124,8 +186,14 @@ RunSummary runDataset(const RunOptions& o) {
   summary.stats = system.stats();
   summary.extraction = timingOf(extraction);
   summary.tracking = timingOf(tracking);
+  summary.extraction_tracking = timingOf(extraction_tracking);
   summary.frame = timingOf(frame_ms);
   summary.peak_memory_mb = peakMemoryMb();
+  summary.detector = timingOf(detector_ms);
+  const double tracked_frames = std::max<std::size_t>(1, frame_ms.size());
+  summary.mean_removed_step1 = removed1 / tracked_frames;
+  summary.mean_removed_step2 = removed2 / tracked_frames;
+  if (have_masks) summary.removal = quality;
 
   const Trajectory camera = system.cameraTrajectory();
   if (auto gt_file = ds.groundTruth(); gt_file && camera.size() >= 3) {
@@ -154,6 +222,7 @@ RunSummary runDataset(const RunOptions& o) {
                            {"map_points", st.map_points},
                            {"time_ms", {{"extraction", timing(summary.extraction)},
                                         {"tracking", timing(summary.tracking)},
+                                        {"extraction_plus_tracking", timing(summary.extraction_tracking)},
                                         {"frame", timing(summary.frame)}}},
                            {"wall_s", summary.wall_s},
                            {"sequence_s", summary.sequence_s},
@@ -165,7 +234,26 @@ RunSummary runDataset(const RunOptions& o) {
                                         {"keyframes_culled", st.mapping.keyframes_culled},
                                         {"local_ba_runs", st.mapping.ba_runs},
                                         {"local_ba_aborted", st.mapping.ba_aborted}}},
-                           {"deterministic", o.deterministic}};
+                           {"deterministic", o.deterministic},
+                           {"dynamic", {{"enabled", settings.dynamic.enabled},
+                                        {"detector", summary.detector_source},
+                                        {"asynchronous", settings.detector.asynchronous},
+                                        {"detector_ms", timing(summary.detector)},
+                                        {"removed_per_frame_regions", summary.mean_removed_step1},
+                                        {"removed_per_frame_epipolar", summary.mean_removed_step2},
+                                        {"epipolar_outcomes", summary.epipolar_outcomes},
+                                        {"map_points_culled_dynamic", st.dynamic_points_culled}}}};
+  if (summary.removal) {
+    const auto& q = *summary.removal;
+    auto share = [](std::size_t a, std::size_t b) { return b ? static_cast<double>(a) / b : 0.0; };
+    j["dynamic"]["removal_quality"] = {{"keypoints", q.keypoints},
+                                       {"dynamic_keypoints", q.dynamic},
+                                       {"recall", share(q.dynamic_removed, q.dynamic)},
+                                       {"false_removal_share_regions", share(q.removed_step1_static, q.removed_step1)},
+                                       {"false_removal_share_epipolar", share(q.removed_step2_static, q.removed_step2)},
+                                       {"static_removed_share", share(q.removed_step1_static + q.removed_step2_static,
+                                                                      q.keypoints - q.dynamic)}};
+  }
   if (summary.ate)
     j["ate"] = {{"pairs", summary.ate->stats.count}, {"rmse", summary.ate->stats.rmse}, {"std", summary.ate->stats.std}};
   if (summary.rpe)
@@ -180,10 +268,15 @@ void printSummary(const RunSummary& s) {
   std::printf("frames %zu, tracked %zu (%.1f %%), lost events %d, relocalisations %d, keyframes %zu, map points %zu\n",
               st.frames, st.frames_tracked, st.frames ? 100.0 * st.frames_tracked / st.frames : 0.0, st.lost_events,
               st.relocalisations, st.keyframes, st.map_points);
-  std::printf("time per frame: extraction %.1f ms, tracking %.1f ms, whole frame %.1f ms (medians); %.1f s for a "
-              "%.1f s sequence (%.2fx real time); peak memory %.0f MB\n",
-              s.extraction.median, s.tracking.median, s.frame.median, s.wall_s, s.sequence_s,
+  std::printf("time per frame: extraction %.1f ms, tracking %.1f ms, both %.1f ms, whole frame %.1f ms (medians); %.1f s "
+              "for a %.1f s sequence (%.2fx real time); peak memory %.0f MB\n",
+              s.extraction.median, s.tracking.median, s.extraction_tracking.median, s.frame.median, s.wall_s, s.sequence_s,
               s.wall_s > 0 ? s.sequence_s / s.wall_s : 0.0, s.peak_memory_mb);
+  if (s.removal && s.removal->dynamic > 0)
+    std::printf("dynamic removal (%s): %.1f %% of keypoints on people removed; removed per frame %.1f by regions, "
+                "%.1f by the epipolar check\n",
+                s.detector_source.c_str(), 100.0 * s.removal->dynamic_removed / s.removal->dynamic,
+                s.mean_removed_step1, s.mean_removed_step2);
   if (s.ate) std::printf("ATE RMSE %.4f m (S.D. %.4f, %zu poses)\n", s.ate->stats.rmse, s.ate->stats.std, s.ate->stats.count);
   if (s.rpe)
     std::printf("RPE trans RMSE %.4f m (S.D. %.4f), rot RMSE %.3f deg\n", s.rpe->translation.rmse, s.rpe->translation.std,

@@ -2,6 +2,7 @@
 // Running the SLAM system over a TUM-layout sequence folder and writing the results: shared by `ilslam run`,
 // `ilslam demo` and the benchmarks.
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -20,17 +21,35 @@ struct RunOptions {
   bool deterministic = false;
   std::size_t max_frames = 0;          // 0: all
   bool progress = true;
+  // Dynamic removal: --no-dynamic turns it off; detections from a file, else the detector model (from --model,
+  // the settings, or the shared models folder).
+  bool no_dynamic = false;
+  std::filesystem::path detections;
+  std::filesystem::path model;
+  std::string backend;                 // empty: settings / auto
+  bool asynchronous = false, segmentation = false, no_epipolar = false;
 };
 
 struct Timing {
   double median = 0, mean = 0;
 };
 
+// Removal of keypoints on people, against the sim's masks (recall and false removals per step).
+struct RemovalQuality {
+  std::size_t keypoints = 0, dynamic = 0, dynamic_removed = 0;
+  std::size_t removed_step1 = 0, removed_step1_static = 0, removed_step2 = 0, removed_step2_static = 0;
+};
+
 struct RunSummary {
   SystemStats stats;
   std::size_t skipped_frames = 0;
-  Timing extraction, tracking, frame;
+  Timing extraction, tracking, extraction_tracking, frame;
   double wall_s = 0, sequence_s = 0, peak_memory_mb = 0;
+  Timing detector;
+  double mean_removed_step1 = 0, mean_removed_step2 = 0;
+  std::map<std::string, std::size_t> epipolar_outcomes;
+  std::optional<RemovalQuality> removal;
+  std::string detector_source;  // "none", "file", "onnxruntime", "opencv"
   std::optional<AteResult> ate;
   std::optional<RpeResult> rpe;
   std::string camera_name;

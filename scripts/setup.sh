@@ -54,6 +54,10 @@ if [ "${ILSLAM_SKIP_ONNXRUNTIME:-0}" != "1" ] && [ "$(uname -m)" = "x86_64" ]; t
     fi
     rm -rf "$tmp"
   fi
+  # The library's SONAME is libonnxruntime.so.1: the loader looks for that name.
+  if [ -f "$ORT_DIR/lib/libonnxruntime.so" ] && [ ! -e "$ORT_DIR/lib/libonnxruntime.so.1" ]; then
+    ln -s libonnxruntime.so "$ORT_DIR/lib/libonnxruntime.so.1"
+  fi
 fi
 
 BUILD_TYPE=${ILSLAM_BUILD_TYPE:-Release}

@@ -16,6 +16,9 @@ add_library(ilslam STATIC
   eval/plot_svg.cpp
   dynamic/detection.cpp
   dynamic/yolo_v8.cpp
+  dynamic/onnxruntime_backend.cpp
+  dynamic/detections_file.cpp
+  dynamic/dynamic_filter.cpp
   sim/random.cpp
   sim/texture.cpp
   sim/scene.cpp

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <opencv2/calib3d.hpp>
@@ -80,6 +81,29 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
   get("mapping", "redundancy", s.mapping.redundancy);
   get("rgbd", "virtual_baseline_m", s.virtual_baseline_m);
   get("rgbd", "depth_threshold_m", s.depth_threshold_m);
+  get("dynamic", "enabled", s.dynamic.enabled);
+  get("dynamic", "min_score", s.dynamic.min_score);
+  get("dynamic", "use_masks", s.dynamic.use_masks);
+  get("dynamic", "epipolar", s.dynamic.epipolar);
+  get("dynamic", "epipolar_threshold_px", s.dynamic.epipolar_threshold_px);
+  if (root["dynamic"] && root["dynamic"]["classes"]) {
+    s.dynamic.classes.clear();
+    for (const auto& c : root["dynamic"]["classes"]) {
+      const auto name = c.as<std::string>();
+      if (cocoClassIndex(name) < 0)
+        throw InputError(file, c.Mark().line + 1, "dynamic.classes: '" + name + "' is not a COCO class name");
+      s.dynamic.classes.insert(name);
+    }
+  }
+  std::string model;
+  get("detector", "model", model);
+  if (!model.empty()) s.detector.model = model;
+  get("detector", "backend", s.detector.backend);
+  get("detector", "input_size", s.detector.input_size);
+  get("detector", "confidence", s.detector.confidence);
+  get("detector", "nms_iou", s.detector.nms_iou);
+  get("detector", "asynchronous", s.detector.asynchronous);
+  get("detector", "async_margin_px", s.detector.async_margin_px);
   // ORB-SLAM keys users already have.
   if (root["ORBextractor.nFeatures"]) s.orb.features = root["ORBextractor.nFeatures"].as<int>();
   if (root["ORBextractor.scaleFactor"]) s.orb.scale_factor = root["ORBextractor.scaleFactor"].as<double>();
@@ -92,7 +116,16 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
 }
 
 std::string SystemSettings::toYaml() const {
-  return cameraSettingsYaml(camera) +
+  std::string classes;
+  for (const auto& c : dynamic.classes) classes += (classes.empty() ? "" : ", ") + ("\"" + c + "\"");
+  const std::string dyn = fmt::format(
+      "dynamic:\n  enabled: {}\n  classes: [{}]\n  min_score: {}\n  use_masks: {}\n  epipolar: {}\n"
+      "  epipolar_threshold_px: {}\ndetector:\n  model: \"{}\"\n  backend: {}\n  input_size: {}\n  confidence: {}\n"
+      "  nms_iou: {}\n  asynchronous: {}\n  async_margin_px: {}\n",
+      dynamic.enabled, classes, dynamic.min_score, dynamic.use_masks, dynamic.epipolar, dynamic.epipolar_threshold_px,
+      detector.model.string(), detector.backend, detector.input_size, detector.confidence, detector.nms_iou,
+      detector.asynchronous, detector.async_margin_px);
+  return dyn + cameraSettingsYaml(camera) +
          fmt::format("orb:\n  features: {}\n  scale_factor: {}\n  levels: {}\n  fast_threshold: {}\n"
                      "  fast_min_threshold: {}\ntracking:\n  max_frames_between_keyframes: {}\n"
                      "  min_local_map_inliers: {}\n  local_map_radius: {}\nmapping:\n  ba_window: {}\n"
@@ -111,6 +144,17 @@ System::System(const SystemSettings& settings)
   map_ = std::make_unique<Map>();
   mapper_ = std::make_unique<LocalMapper>(*map_, settings_.mapping, !settings_.deterministic);
   tracker_ = std::make_unique<Tracker>(*map_, *mapper_, settings_.tracking);
+  if (settings_.dynamic.enabled && !settings_.detector.model.empty()) {
+    YoloSettings y;
+    y.model = settings_.detector.model;
+    y.backend = settings_.detector.backend;
+    y.input_size = settings_.detector.input_size;
+    y.confidence = settings_.detector.confidence;
+    y.nms_iou = settings_.detector.nms_iou;
+    y.threads = settings_.detector.threads;
+    for (const auto& c : settings_.dynamic.classes) y.classes.insert(cocoClassIndex(c));
+    detector_ = std::make_unique<YoloV8Detector>(y);
+  }
 }
 
 System::~System() { shutdown(); }
@@ -118,10 +162,11 @@ System::~System() { shutdown(); }
 void System::shutdown() {
   if (shut_down_) return;
   shut_down_ = true;
+  if (pending_.valid()) pending_.wait();
   mapper_->shutdown();
 }
 
-TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double timestamp, const cv::Mat& dynamic_mask) {
+TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double timestamp, const FrameInput& input) {
   if (shut_down_) throw std::logic_error("System::track called after shutdown()");
   if (bgr.empty() || depth.empty()) throw std::invalid_argument("System::track: empty colour or depth image");
   if (bgr.size() != depth.size() || depth.type() != CV_32FC1)
@@ -131,11 +176,90 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
     throw std::invalid_argument(fmt::format("System::track: image is {}x{} but the camera is {}x{}", bgr.cols, bgr.rows,
                                             settings_.camera.width, settings_.camera.height));
   TrackOutput out;
+  const DynamicSettings& dyn = settings_.dynamic;
+  auto detect = [this](cv::Mat image) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto dets = detector_->detect(image);
+    return std::make_pair(std::move(dets), msSince(t0));
+  };
+  // Detection runs on its own thread while ORB features are extracted on this one.
+  std::future<std::pair<std::vector<Detection>, double>> sync_detection;
+  const bool use_detector = dyn.enabled && detector_ && !input.detections && input.dynamic_mask.empty();
+  if (use_detector && !settings_.detector.asynchronous) {
+    sync_detection = std::async(std::launch::async, detect, bgr);
+  } else if (use_detector) {
+    if (pending_.valid() && pending_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
+      auto [dets, ms] = pending_.get();
+      latest_detections_ = std::move(dets);
+      out.detector_ms = ms;
+      out.detection_ran = true;
+    }
+    if (!pending_.valid()) pending_ = std::async(std::launch::async, detect, bgr.clone());
+  }
+
   auto t0 = std::chrono::steady_clock::now();
   cv::Mat gray;
   if (bgr.channels() == 3) cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
   else gray = bgr;
-  auto frame = std::make_unique<Frame>(next_frame_id_++, timestamp, gray, depth, dynamic_mask, extractor_, &sensor_);
+  std::vector<cv::KeyPoint> raw;
+  cv::Mat desc;
+  extractor_.extract(gray, raw, desc);
+  std::vector<char> keep(raw.size(), 1);
+  cv::Mat mask;
+  if (dyn.enabled) {
+    if (!input.dynamic_mask.empty()) {
+      mask = input.dynamic_mask;
+    } else {
+      std::vector<Detection> dets;
+      DynamicSettings region = dyn;
+      if (input.detections) {
+        dets = *input.detections;
+      } else if (sync_detection.valid()) {
+        auto [d, ms] = sync_detection.get();
+        dets = std::move(d);
+        out.detector_ms = ms;
+        out.detection_ran = true;
+      } else if (use_detector) {
+        dets = latest_detections_;  // an earlier frame's: people have moved since, grow the boxes
+        region.box_margin_px += settings_.detector.async_margin_px;
+      }
+      mask = dynamicRegionMask(dets, bgr.size(), region);
+    }
+    auto removeInRegions = [&] {
+      keep.assign(raw.size(), 1);
+      for (std::size_t i = 0; i < raw.size(); ++i) {
+        const int x = std::clamp(cvRound(raw[i].pt.x), 0, mask.cols - 1), y = std::clamp(cvRound(raw[i].pt.y), 0, mask.rows - 1);
+        if (mask.at<uint8_t>(y, x)) keep[i] = 0;
+      }
+      return static_cast<int>(std::count(keep.begin(), keep.end(), 0));
+    };
+    out.removed_by_regions = removeInRegions();
+    if (static_cast<int>(raw.size()) - out.removed_by_regions < dyn.reextract_below && out.removed_by_regions > 0) {
+      extractor_.extract(gray, raw, desc, mask);  // the feature budget to the static part only
+      out.reextracted = true;
+      removeInRegions();  // nothing should fall inside now; kept for corners at the mask's border
+    }
+    if (dyn.epipolar) {
+      const EpipolarResult e = epipolarCheck(prev_gray_, prev_mask_, gray, raw, keep, dyn);
+      out.epipolar = e.outcome;
+      out.removed_by_epipolar = e.removed;
+    }
+    prev_gray_ = gray;
+    prev_mask_ = mask;
+  }
+  out.keypoints = static_cast<int>(raw.size());
+  if (settings_.collect_removal_details) {
+    std::vector<char> after_regions(raw.size(), 1);
+    for (std::size_t i = 0; i < raw.size(); ++i) {
+      const int x = std::clamp(cvRound(raw[i].pt.x), 0, std::max(0, mask.cols - 1)),
+                y = std::clamp(cvRound(raw[i].pt.y), 0, std::max(0, mask.rows - 1));
+      after_regions[i] = mask.empty() || !mask.at<uint8_t>(y, x);
+      out.raw_points.push_back(raw[i].pt);
+      out.removal.push_back(keep[i] ? 0 : (after_regions[i] ? 2 : 1));
+    }
+  }
+  auto frame = std::make_unique<Frame>(next_frame_id_++, timestamp, raw, desc, keep, depth, &sensor_);
+  frame->dynamic_mask = mask;
   out.extraction_ms = msSince(t0);
   t0 = std::chrono::steady_clock::now();
   const Tracker::Result r = tracker_->track(std::move(frame));
@@ -187,6 +311,7 @@ SystemStats System::stats() const {
   s.map_points = map_->mapPointCount();
   s.lost_events = tracker_->lostEvents();
   s.relocalisations = tracker_->relocalisations();
+  s.dynamic_points_culled = tracker_->dynamicPointsCulled();
   s.mapping = mapper_->stats();
   return s;
 }

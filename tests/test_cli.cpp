@@ -123,3 +123,43 @@ TEST(Cli, SimRendersAPresetWithPreview) {
   EXPECT_TRUE(std::filesystem::exists(seq / "associations.txt"));
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "p.png"));
 }
+
+TEST(Cli, RunWritesResultsAndSkipsUnreadableFrames) {
+  test::TempDir dir;
+  std::string out;
+  const auto seq = dir.path() / "seq";
+  ASSERT_EQ(test::runCommand(cli() + " sim --preset static_xyz --seconds 1.0 --out " + seq.string(), out), 0) << out;
+  // Damage one image, as real recordings sometimes are.
+  std::ifstream list(seq / "rgb.txt");
+  std::string line, victim;
+  for (int k = 0; std::getline(list, line); ++k)
+    if (k == 12) victim = line.substr(line.find(' ') + 1);
+  test::TempDir unused;
+  std::ofstream(seq / victim, std::ios::trunc) << "not a png";
+  const auto res = dir.path() / "res";
+  ASSERT_EQ(test::runCommand(cli() + " run --dataset " + seq.string() + " --out " + res.string() + " --deterministic",
+                             out, true),
+            0)
+      << out;
+  EXPECT_NE(out.find("skipping frame"), std::string::npos) << out;
+  EXPECT_NE(out.find("ATE RMSE"), std::string::npos) << out;
+  for (const char* f : {"CameraTrajectory.txt", "KeyFrameTrajectory.txt", "stats.json", "settings.yaml"})
+    EXPECT_TRUE(std::filesystem::exists(res / f)) << f;
+  std::ifstream in(res / "stats.json");
+  const auto j = nlohmann::json::parse(in);
+  for (const char* key : {"frames", "frames_tracked", "lost_events", "keyframes", "map_points", "peak_memory_mb"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* stage : {"extraction", "tracking", "frame"}) {
+    EXPECT_TRUE(j["time_ms"][stage].contains("median")) << stage;
+    EXPECT_TRUE(j["time_ms"][stage].contains("mean")) << stage;
+  }
+  EXPECT_EQ(j["frames_skipped"].get<int>(), 1);
+  EXPECT_GE(j["frames_tracked"].get<int>(), j["frames"].get<int>() - 1);
+  // The settings written can be read back as settings.
+  ASSERT_EQ(test::runCommand(cli() + " run --dataset " + seq.string() + " --settings " + (res / "settings.yaml").string() +
+                                 " --out " + (dir.path() / "res2").string() + " --max-frames 5",
+                             out, true),
+            0)
+      << out;
+  EXPECT_NE(test::runCommand(cli() + " run --dataset " + (dir.path() / "nowhere").string(), out, true), 0);
+}

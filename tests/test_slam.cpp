@@ -302,3 +302,25 @@ TEST(System, BadInputIsRejectedOrSurvived) {
   EXPECT_EQ(system.track(g.rgb, g.depth, 0.3).state, TrackingState::Ok);
   EXPECT_EQ(system.stats().relocalisations, 1);
 }
+
+TEST(System, DeterministicModeGivesTheSameTrajectoryRunAfterRun) {
+  const auto ds = TumDataset::open(staticSequence());
+  auto run = [&] {
+    SystemSettings settings;
+    settings.deterministic = true;
+    System system(settings);
+    for (std::size_t i = 0; i < 45; ++i) {
+      const RgbdFrame f = ds.load(i);
+      system.track(f.rgb, f.depth, f.timestamp);
+    }
+    system.shutdown();
+    return system.cameraTrajectory();
+  };
+  const Trajectory a = run(), b = run();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].timestamp, b[i].timestamp);
+    EXPECT_EQ(a[i].translation, b[i].translation) << i;
+    EXPECT_EQ(a[i].rotation.coeffs(), b[i].rotation.coeffs()) << i;
+  }
+}

@@ -70,3 +70,26 @@ TEST(YoloV8, MissingOrBrokenModelIsAClearError) {
   s.model = dir.write("broken.onnx", "not a model");
   EXPECT_THROW(YoloV8Detector{s}, std::runtime_error);
 }
+
+TEST(YoloV8, BothBackendsGiveTheSameDetections) {
+  const auto shared = test::sharedDir();
+  if (shared.empty()) GTEST_SKIP() << "../shared not found";
+  if (!onnxRuntimeAvailable()) GTEST_SKIP() << "built without ONNX Runtime";
+  const cv::Mat img = cv::imread((shared / "images/vtest_200.png").string());
+  YoloSettings s;
+  s.model = shared / "models/yolov8n_deq_fp32_320.onnx";
+  s.backend = "opencv";
+  const auto a = YoloV8Detector(s).detect(img);
+  s.backend = "onnxruntime";
+  YoloV8Detector ort(s);
+  EXPECT_STREQ(ort.backendName(), "onnxruntime");
+  const auto b = ort.detect(img);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].class_id, b[k].class_id);
+    EXPECT_NEAR(a[k].score, b[k].score, 0.01);
+    EXPECT_GT(iou(a[k].box, b[k].box), 0.98);
+  }
+  s.backend = "tensorflow";
+  EXPECT_THROW(YoloV8Detector{s}, std::runtime_error);
+}

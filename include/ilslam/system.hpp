@@ -3,18 +3,33 @@
 // mapping on its own (or inline in deterministic mode). See README "Library use".
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
 #include "core/pose.hpp"
+#include "dynamic/dynamic_filter.hpp"
+#include "dynamic/yolo_v8.hpp"
 #include "feature/orb_extractor.hpp"
 #include "io/camera.hpp"
 #include "mapping/local_mapper.hpp"
 #include "track/tracker.hpp"
 
 namespace ilslam {
+
+struct DetectorSettings {
+  std::filesystem::path model;  // YOLOv8 ONNX file; empty: no detector (detections may still come per frame)
+  std::string backend = "auto"; // auto | onnxruntime | opencv
+  int input_size = 0;           // 0: from the file name (_320 / _640)
+  float confidence = 0.25f;
+  float nms_iou = 0.45f;
+  int threads = 1;
+  // Asynchronous: never wait; use the latest finished detections (of an earlier frame), boxes grown by a margin.
+  bool asynchronous = false;
+  double async_margin_px = 20.0;
+};
 
 struct SystemSettings {
   PinholeCamera camera = tumCameraPreset("fr3");
@@ -24,10 +39,20 @@ struct SystemSettings {
   double virtual_baseline_m = 0.08;  // bf = fx * this (ORB-SLAM's TUM settings use bf = 40 at fx = 517)
   double depth_threshold_m = 3.0;    // points farther than this are not created from depth
   bool deterministic = false;        // local mapping inline after each frame: the same input gives the same output
+  DynamicSettings dynamic;           // removal of keypoints on moving objects (enabled = false: ORB-SLAM3-like)
+  DetectorSettings detector;
+  bool collect_removal_details = false;  // fill TrackOutput::raw_points / removal (for evaluation against masks)
 
-  // Reads the `camera:` map (or ORB-SLAM keys) plus optional `orb:`, `tracking:`, `mapping:` and `rgbd:` maps.
+  // Reads the `camera:` map (or ORB-SLAM keys) plus optional `orb:`, `tracking:`, `mapping:`, `rgbd:`, `dynamic:`
+  // and `detector:` maps.
   static SystemSettings load(const std::filesystem::path& file);
   std::string toYaml() const;
+};
+
+// Optional per-frame input: detections from elsewhere (a detections file, another detector) or a ready mask.
+struct FrameInput {
+  const std::vector<Detection>* detections = nullptr;
+  cv::Mat dynamic_mask;  // CV_8U, non-zero = dynamic
 };
 
 struct TrackOutput {
@@ -35,12 +60,18 @@ struct TrackOutput {
   Eigen::Isometry3d T_wc = Eigen::Isometry3d::Identity();  // camera-to-world
   bool keyframe = false;
   int inliers = 0;
-  double extraction_ms = 0, tracking_ms = 0, mapping_ms = 0;
+  double extraction_ms = 0, tracking_ms = 0, mapping_ms = 0, detector_ms = 0;
+  int keypoints = 0, removed_by_regions = 0, removed_by_epipolar = 0;
+  EpipolarOutcome epipolar = EpipolarOutcome::NoPreviousFrame;
+  bool detection_ran = false;
+  bool reextracted = false;  // features extracted again outside the dynamic regions
+  std::vector<cv::Point2f> raw_points;  // with collect_removal_details: every extracted keypoint ...
+  std::vector<uint8_t> removal;         // ... and what removed it: 0 kept, 1 dynamic region, 2 epipolar check
 };
 
 struct SystemStats {
   std::size_t frames = 0, frames_tracked = 0, keyframes = 0, map_points = 0;
-  int lost_events = 0, relocalisations = 0;
+  int lost_events = 0, relocalisations = 0, dynamic_points_culled = 0;
   MappingStats mapping;
 };
 
@@ -52,9 +83,10 @@ class System {
   System& operator=(const System&) = delete;
 
   // bgr: CV_8UC3; depth: CV_32F metres (0 = none), registered to the colour image; timestamp in seconds.
-  // dynamic_mask (optional, CV_8U, non-zero = dynamic): keypoints there are removed before tracking.
-  // Throws std::invalid_argument for empty or mismatched images.
-  TrackOutput track(const cv::Mat& bgr, const cv::Mat& depth, double timestamp, const cv::Mat& dynamic_mask = cv::Mat());
+  // With dynamic removal on, keypoints on moving objects (from `input`, else the configured detector) and those
+  // failing the epipolar check are removed before tracking. Throws std::invalid_argument for empty or mismatched
+  // images. The detector model is loaded by the constructor (a bad path fails there, not mid-run).
+  TrackOutput track(const cv::Mat& bgr, const cv::Mat& depth, double timestamp, const FrameInput& input = {});
   // Finishes the local mapper's queue and joins it; idempotent (the destructor calls it).
   void shutdown();
 
@@ -75,6 +107,10 @@ class System {
   std::unique_ptr<Tracker> tracker_;
   std::uint64_t next_frame_id_ = 0;
   bool shut_down_ = false;
+  std::unique_ptr<YoloV8Detector> detector_;
+  std::future<std::pair<std::vector<Detection>, double>> pending_;  // asynchronous detection in flight
+  std::vector<Detection> latest_detections_;
+  cv::Mat prev_gray_, prev_mask_;
 };
 
 }  // namespace ilslam

@@ -18,36 +18,78 @@ Letterbox letterbox(const cv::Mat& bgr, int size, cv::Mat& blob) {
   return {scale, px, py};
 }
 
-YoloV8Detector::YoloV8Detector(const YoloSettings& s) : settings_(s) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(s.model, ec))
-    throw std::runtime_error(s.model.string() + ": detector model not found");
-  try {
-    net_ = cv::dnn::readNetFromONNX(s.model.string());
-  } catch (const cv::Exception& e) {
-    throw std::runtime_error(s.model.string() + ": cannot load the ONNX model (" + e.msg + ")");
+namespace {
+
+class OpenCvBackend : public InferenceBackend {
+ public:
+  OpenCvBackend(const std::filesystem::path& model, int threads) {
+    try {
+      net_ = cv::dnn::readNetFromONNX(model.string());
+    } catch (const cv::Exception& e) {
+      throw std::runtime_error(model.string() + ": cannot load the ONNX model (" + e.msg + ")");
+    }
+    if (net_.empty()) throw std::runtime_error(model.string() + ": cannot load the ONNX model");
+    names_ = net_.getUnconnectedOutLayersNames();
+    (void)threads;  // OpenCV DNN uses OpenCV's own thread pool
   }
-  if (net_.empty()) throw std::runtime_error(s.model.string() + ": cannot load the ONNX model");
+  std::vector<cv::Mat> run(const cv::Mat& blob) override {
+    net_.setInput(blob);
+    std::vector<cv::Mat> outs;
+    net_.forward(outs, names_);
+    return outs;
+  }
+  const char* name() const override { return "opencv"; }
+
+ private:
+  cv::dnn::Net net_;
+  std::vector<std::string> names_;
+};
+
+}  // namespace
+
+std::unique_ptr<InferenceBackend> makeOnnxRuntimeBackend(const std::filesystem::path& model, int threads);
+
+bool onnxRuntimeAvailable() {
+#ifdef ILSLAM_HAVE_ONNXRUNTIME
+  return true;
+#else
+  return false;
+#endif
+}
+
+std::unique_ptr<InferenceBackend> makeInferenceBackend(const std::string& backend, const std::filesystem::path& model,
+                                                       int threads) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(model, ec)) throw std::runtime_error(model.string() + ": detector model not found");
+  if (backend == "opencv" || (backend == "auto" && !onnxRuntimeAvailable()))
+    return std::make_unique<OpenCvBackend>(model, threads);
+  if (backend == "onnxruntime" || backend == "auto") {
+    if (!onnxRuntimeAvailable())
+      throw std::runtime_error("the onnxruntime backend was not built (scripts/setup.sh fetches ONNX Runtime)");
+    return makeOnnxRuntimeBackend(model, threads);
+  }
+  throw std::runtime_error("unknown detector backend '" + backend + "' (expected auto, opencv or onnxruntime)");
+}
+
+YoloV8Detector::YoloV8Detector(const YoloSettings& s) : settings_(s) {
+  backend_ = makeInferenceBackend(s.backend, s.model, s.threads);
   input_size_ = s.input_size;
   const std::string name = s.model.filename().string();
   if (input_size_ == 0) input_size_ = name.find("320") != std::string::npos ? 320 : 640;
-  output_names_ = net_.getUnconnectedOutLayersNames();
-  segmentation_ = output_names_.size() >= 2;
+  segmentation_ = name.find("seg") != std::string::npos;
 }
 
 std::vector<Detection> YoloV8Detector::detect(const cv::Mat& bgr) {
   if (bgr.empty()) return {};
   cv::Mat blob;
   const Letterbox lb = letterbox(bgr, input_size_, blob);
-  net_.setInput(blob);
-  std::vector<cv::Mat> outs;
-  net_.forward(outs, output_names_);
+  std::vector<cv::Mat> outs = backend_->run(blob);
   // Find the detection head (1 x C x N) and, for segmentation, the prototypes (1 x 32 x P x P).
   cv::Mat head, protos;
   for (auto& o : outs) (o.dims == 3 ? head : protos) = o;
   if (head.empty()) throw std::runtime_error(settings_.model.string() + ": unexpected model outputs");
   const int channels = head.size[1], n = head.size[2];
-  const int mask_dims = segmentation_ && !protos.empty() ? protos.size[1] : 0;
+  const int mask_dims = !protos.empty() ? protos.size[1] : 0;
   const int num_classes = channels - 4 - mask_dims;
   cv::Mat rows(channels, n, CV_32F, head.ptr<float>());  // one column per candidate
 

@@ -13,7 +13,23 @@
 
 namespace ilslam {
 
+// Runs the network: image blob (1x3xSxS float) in, raw output tensors out.
+class InferenceBackend {
+ public:
+  virtual ~InferenceBackend() = default;
+  virtual std::vector<cv::Mat> run(const cv::Mat& blob) = 0;
+  virtual const char* name() const = 0;
+};
+
+// "opencv" (always built) or "onnxruntime" (when the build found it); "auto" picks ONNX Runtime when available.
+// Throws std::runtime_error naming the model file when it cannot be loaded, or for an unknown/unavailable backend.
+std::unique_ptr<InferenceBackend> makeInferenceBackend(const std::string& backend, const std::filesystem::path& model,
+                                                       int threads);
+bool onnxRuntimeAvailable();
+
 struct YoloSettings {
+  std::string backend = "auto";
+  int threads = 1;                // inference threads
   std::filesystem::path model;
   int input_size = 0;             // 0: read from the model file name (_320 / _640), else 640
   float confidence = 0.25f;
@@ -28,13 +44,13 @@ class YoloV8Detector {
   std::vector<Detection> detect(const cv::Mat& bgr);
   bool segmentation() const { return segmentation_; }
   int inputSize() const { return input_size_; }
+  const char* backendName() const { return backend_->name(); }
 
  private:
   YoloSettings settings_;
-  cv::dnn::Net net_;
+  std::unique_ptr<InferenceBackend> backend_;
   int input_size_;
   bool segmentation_ = false;
-  std::vector<std::string> output_names_;
 };
 
 // Letterbox geometry shared by every YOLO backend: scale and padding from image to model input.

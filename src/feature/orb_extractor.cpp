@@ -173,7 +173,8 @@ OrbExtractor::OrbExtractor(const OrbSettings& s) : settings_(s) {
   }
 }
 
-void OrbExtractor::extract(const cv::Mat& gray, std::vector<cv::KeyPoint>& keypoints, cv::Mat& descriptors) const {
+void OrbExtractor::extract(const cv::Mat& gray, std::vector<cv::KeyPoint>& keypoints, cv::Mat& descriptors,
+                           const cv::Mat& exclude) const {
   CV_Assert(gray.type() == CV_8UC1);
   keypoints.clear();
   std::vector<cv::Mat> pyramid(settings_.levels);
@@ -204,6 +205,11 @@ void OrbExtractor::extract(const cv::Mat& gray, std::vector<cv::KeyPoint>& keypo
         for (auto& kp : cell_kps) {
           kp.pt += cv::Point2f(static_cast<float>(cx0), static_cast<float>(cy0));
           if (kp.pt.x < kEdge || kp.pt.y < kEdge || kp.pt.x >= img.cols - kEdge || kp.pt.y >= img.rows - kEdge) continue;
+          if (!exclude.empty()) {
+            const int x0 = std::min(exclude.cols - 1, static_cast<int>(kp.pt.x * scales_[l]));
+            const int y0 = std::min(exclude.rows - 1, static_cast<int>(kp.pt.y * scales_[l]));
+            if (exclude.at<uint8_t>(y0, x0)) continue;
+          }
           found.push_back(kp);
         }
       }

@@ -21,7 +21,10 @@ class OrbExtractor {
   explicit OrbExtractor(const OrbSettings& settings = {});
   // gray: CV_8UC1. Keypoints in level-0 pixels (octave = level, size = 31 * scale, angle in degrees, response =
   // FAST score); descriptors: N x 32 CV_8U. Deterministic.
-  void extract(const cv::Mat& gray, std::vector<cv::KeyPoint>& keypoints, cv::Mat& descriptors) const;
+  // exclude (optional, CV_8U, image size): corners where it is non-zero are not kept, so the whole feature budget
+  // goes to the rest of the image.
+  void extract(const cv::Mat& gray, std::vector<cv::KeyPoint>& keypoints, cv::Mat& descriptors,
+               const cv::Mat& exclude = cv::Mat()) const;
 
   const OrbSettings& settings() const { return settings_; }
   const std::vector<double>& scales() const { return scales_; }       // scale of each level (1, 1.2, 1.44, ...)

@@ -7,21 +7,39 @@
 
 namespace ilslam {
 
-Frame::Frame(std::uint64_t id_, double timestamp_, const cv::Mat& gray, const cv::Mat& depth_image,
+namespace {
+std::vector<char> keepOutside(const std::vector<cv::KeyPoint>& raw, const cv::Mat& exclude) {
+  std::vector<char> keep(raw.size(), 1);
+  if (exclude.empty()) return keep;
+  for (std::size_t i = 0; i < raw.size(); ++i) {
+    const int x = std::clamp(cvRound(raw[i].pt.x), 0, exclude.cols - 1), y = std::clamp(cvRound(raw[i].pt.y), 0, exclude.rows - 1);
+    keep[i] = exclude.at<uint8_t>(y, x) == 0;
+  }
+  return keep;
+}
+}  // namespace
+
+Frame::Frame(std::uint64_t id_, double timestamp_, const cv::Mat& gray, const cv::Mat& depth_image_,
              const cv::Mat& exclude, const OrbExtractor& extractor, const SensorModel* sensor_)
-    : id(id_), timestamp(timestamp_), sensor(sensor_) {
+    : id(id_), timestamp(timestamp_), sensor(sensor_), depth_image(depth_image_), dynamic_mask(exclude) {
   std::vector<cv::KeyPoint> raw;
   cv::Mat desc;
   extractor.extract(gray, raw, desc);
-  // Drop excluded keypoints (dynamic regions) first: nothing downstream may see them.
+  init(raw, desc, keepOutside(raw, exclude));
+}
+
+Frame::Frame(std::uint64_t id_, double timestamp_, const std::vector<cv::KeyPoint>& raw, const cv::Mat& desc,
+             const std::vector<char>& keep_flags, const cv::Mat& depth_image_, const SensorModel* sensor_)
+    : id(id_), timestamp(timestamp_), sensor(sensor_), depth_image(depth_image_) {
+  init(raw, desc, keep_flags);
+}
+
+void Frame::init(const std::vector<cv::KeyPoint>& raw, const cv::Mat& desc, const std::vector<char>& keep_flags) {
+  const cv::Mat& depth_image_ = depth_image;
   std::vector<int> keep;
   keep.reserve(raw.size());
-  for (std::size_t i = 0; i < raw.size(); ++i) {
-    const int x = cvRound(raw[i].pt.x), y = cvRound(raw[i].pt.y);
-    if (!exclude.empty() && exclude.at<uint8_t>(std::clamp(y, 0, exclude.rows - 1), std::clamp(x, 0, exclude.cols - 1)))
-      continue;
-    keep.push_back(static_cast<int>(i));
-  }
+  for (std::size_t i = 0; i < raw.size(); ++i)
+    if (keep_flags[i]) keep.push_back(static_cast<int>(i));
   excluded = static_cast<int>(raw.size() - keep.size());
   keys.resize(keep.size());
   descriptors.create(static_cast<int>(keep.size()), 32, CV_8U);
@@ -32,8 +50,8 @@ Frame::Frame(std::uint64_t id_, double timestamp_, const cv::Mat& gray, const cv
     desc.row(keep[k]).copyTo(descriptors.row(static_cast<int>(k)));
     // The depth image is registered to the raw (distorted) colour image: look it up before undistorting.
     const int x = cvRound(keys[k].pt.x), y = cvRound(keys[k].pt.y);
-    if (x >= 0 && y >= 0 && x < depth_image.cols && y < depth_image.rows) {
-      const float d = depth_image.at<float>(y, x);
+    if (x >= 0 && y >= 0 && x < depth_image_.cols && y < depth_image_.rows) {
+      const float d = depth_image_.at<float>(y, x);
       if (d > 0 && std::isfinite(d)) depth[k] = d;
     }
   }

@@ -35,6 +35,9 @@ class Frame {
   // `exclude` (CV_8U, same size; may be empty) is non-zero are dropped before anything else sees them.
   Frame(std::uint64_t id, double timestamp, const cv::Mat& gray, const cv::Mat& depth, const cv::Mat& exclude,
         const OrbExtractor& extractor, const SensorModel* sensor);
+  // From keypoints already extracted (raw image positions): those with keep[i] == 0 are dropped.
+  Frame(std::uint64_t id, double timestamp, const std::vector<cv::KeyPoint>& raw, const cv::Mat& raw_descriptors,
+        const std::vector<char>& keep, const cv::Mat& depth, const SensorModel* sensor);
 
   // A frame from given (undistorted) keypoints, descriptors and depths: for synthetic scenes and tests.
   Frame(std::uint64_t id, double timestamp, std::vector<cv::KeyPoint> keys, cv::Mat descriptors,
@@ -52,6 +55,8 @@ class Frame {
   Eigen::Isometry3d T_cw = Eigen::Isometry3d::Identity();
   std::shared_ptr<KeyFrame> reference;       // the keyframe this frame was tracked against
   int excluded = 0;                          // keypoints dropped by the exclusion mask
+  cv::Mat depth_image;                       // CV_32F metres, for checks against the map (shallow copy)
+  cv::Mat dynamic_mask;                      // CV_8U, non-zero in dynamic regions (may be empty)
 
   std::size_t size() const { return keys.size(); }
   // Indices of keypoints within radius r of (x, y), with octave in [min_level, max_level] (-1: any).
@@ -62,6 +67,9 @@ class Frame {
   // Camera-frame point of keypoint i from its depth (requires depth[i] > 0).
   Eigen::Vector3d unprojectCamera(std::size_t i) const;
   Eigen::Vector3d cameraCentre() const { return T_cw.inverse().translation(); }
+
+ private:
+  void init(const std::vector<cv::KeyPoint>& raw, const cv::Mat& raw_descriptors, const std::vector<char>& keep);
 };
 
 }  // namespace ilslam

@@ -148,6 +148,21 @@ double MapPoint::foundRatio() const {
   return static_cast<double>(found_) / visible_;
 }
 
+void MapPoint::increaseDynamic() {
+  std::lock_guard<std::mutex> l(mutex_);
+  ++dynamic_;
+}
+
+int MapPoint::dynamicCount() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  return dynamic_;
+}
+
+int MapPoint::foundCount() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  return found_;
+}
+
 bool MapPoint::isBad() const {
   std::lock_guard<std::mutex> l(mutex_);
   return bad_;

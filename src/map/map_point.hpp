@@ -48,6 +48,11 @@ class MapPoint {
   void increaseVisible(int n = 1);
   void increaseFound(int n = 1);
   double foundRatio() const;
+  // Times the point was predicted visible on a moving object's surface (inside a dynamic region, at the depth the
+  // sensor measured there): such points belong to the object and are culled.
+  void increaseDynamic();
+  int dynamicCount() const;
+  int foundCount() const;
 
   bool isBad() const;
   void setBad();  // removes it from all observing keyframes
@@ -63,7 +68,7 @@ class MapPoint {
   cv::Mat descriptor_;
   Eigen::Vector3d normal_ = Eigen::Vector3d::Zero();
   double min_distance_ = 0, max_distance_ = 0;
-  int visible_ = 1, found_ = 1;
+  int visible_ = 1, found_ = 1, dynamic_ = 0;
   bool bad_ = false;
   std::shared_ptr<MapPoint> replaced_by_;
   KeyFrame* reference_;

@@ -181,7 +181,7 @@ Scene makeOffice(std::uint64_t seed) {
   s.ambient = 0.42;
   s.camera_position = V3(0.0, -0.3, 1.35);
   s.look_at = V3(0.0, 2.2, 0.9);
-  s.walk_area = {-1.9, 1.9, 0.55, 1.35};
+  s.walk_area = {-1.9, 1.9, 0.9, 1.4};
   return s;
 }
 
@@ -234,7 +234,7 @@ Scene makeLowTexture(std::uint64_t seed) {
   s.ambient = 0.45;
   s.camera_position = V3(0.0, -0.3, 1.35);
   s.look_at = V3(0.0, 2.5, 1.1);
-  s.walk_area = {-1.9, 1.9, 0.55, 1.35};
+  s.walk_area = {-1.9, 1.9, 0.9, 1.4};
   return s;
 }
 

@@ -1,9 +1,12 @@
 #include "track/tracker.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <opencv2/calib3d.hpp>
 #include <set>
+
+#include <spdlog/spdlog.h>
 
 #include "match/matcher.hpp"
 #include "optimize/pose_optimizer.hpp"
@@ -54,7 +57,14 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
       for (std::size_t i = 0; i < f.size(); ++i)
         if (f.outlier[i]) f.points[i] = nullptr;
     } else {
-      if (state_ == TrackingState::Ok) ++lost_events_;
+      if (state_ == TrackingState::Ok) {
+        ++lost_events_;
+        int matched = 0;
+        for (const auto& p : f.points) matched += p != nullptr;
+        spdlog::debug("frame {} ({:.3f}): tracking lost with {} keypoints ({} removed as dynamic), {} matches, {} "
+                      "local-map inliers",
+                      f.id, f.timestamp, f.size(), f.excluded, matched, r.inliers);
+      }
       velocity_.reset();
     }
   }
@@ -175,8 +185,32 @@ void Tracker::updateLocalMap(Frame& f) {
       if (seen.insert(p.get()).second) local_points_.push_back(p);
 }
 
+void Tracker::cullDynamicPoints(Frame& f) {
+  // A map point seen where a moving object is, at the depth measured there, lies on the object (a point behind
+  // the object is occluded, not dynamic: its depth is larger than the measured one).
+  if (f.dynamic_mask.empty() || f.depth_image.empty()) return;
+  for (const auto& p : local_points_) {
+    if (!p || p->isBad()) continue;
+    Projection pr;
+    if (!projectInFrustum(*p, f.T_cw, *f.sensor, pr, -1.0)) continue;
+    const int u = cvRound(pr.u), v = cvRound(pr.v);
+    if (u < 0 || v < 0 || u >= f.dynamic_mask.cols || v >= f.dynamic_mask.rows) continue;
+    if (!f.dynamic_mask.at<uint8_t>(v, u)) continue;
+    const float measured = f.depth_image.at<float>(v, u);
+    const double z = (f.T_cw * p->position()).z();
+    if (measured <= 0 || std::abs(measured - z) > 0.05 * z) continue;
+    p->increaseDynamic();
+    if (p->dynamicCount() >= 3 && p->dynamicCount() > p->foundCount()) {
+      p->setBad();
+      map_.eraseMapPoint(p);
+      ++dynamic_culled_;
+    }
+  }
+}
+
 int Tracker::trackLocalMap(Frame& f) {
   updateLocalMap(f);
+  cullDynamicPoints(f);
   // Points already matched are not searched again.
   std::set<MapPoint*> matched;
   for (const auto& p : f.points)

@@ -48,6 +48,7 @@ class Tracker {
   TrackingState state() const { return state_; }
   const std::vector<TrackedFrameRecord>& records() const { return records_; }
   int lostEvents() const { return lost_events_; }
+  int dynamicPointsCulled() const { return dynamic_culled_; }
   int relocalisations() const { return relocalisations_; }
 
  private:
@@ -72,7 +73,8 @@ class Tracker {
   std::optional<Eigen::Isometry3d> velocity_;
   std::uint64_t last_keyframe_frame_ = 0, last_relocalisation_frame_ = 0;
   std::vector<TrackedFrameRecord> records_;
-  int lost_events_ = 0, relocalisations_ = 0;
+  int lost_events_ = 0, relocalisations_ = 0, dynamic_culled_ = 0;
+  void cullDynamicPoints(Frame& f);
 };
 
 }  // namespace ilslam

@@ -1,0 +1,133 @@
+#include "dynamic/dynamic_filter.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+namespace ilslam {
+
+cv::Mat dynamicRegionMask(const std::vector<Detection>& dets, cv::Size size, const DynamicSettings& s) {
+  cv::Mat mask(size, CV_8U, cv::Scalar(0));
+  for (const auto& d : dets) {
+    if (d.score < s.min_score || !s.classes.count(d.class_name)) continue;
+    if (s.use_masks && !d.mask.empty() && d.mask.size() == size) {
+      mask |= d.mask;
+      continue;
+    }
+    cv::Rect2f b = d.box;
+    b.x -= static_cast<float>(s.box_margin_px);
+    b.y -= static_cast<float>(s.box_margin_px);
+    b.width += static_cast<float>(2 * s.box_margin_px);
+    b.height += static_cast<float>(2 * s.box_margin_px);
+    const cv::Rect r = cv::Rect(cv::Point(static_cast<int>(std::floor(b.x)), static_cast<int>(std::floor(b.y))),
+                                cv::Point(static_cast<int>(std::ceil(b.br().x)), static_cast<int>(std::ceil(b.br().y)))) &
+                       cv::Rect(0, 0, size.width, size.height);
+    if (r.area() > 0) mask(r).setTo(255);
+  }
+  return mask;
+}
+
+const char* toString(EpipolarOutcome o) {
+  switch (o) {
+    case EpipolarOutcome::Checked: return "checked";
+    case EpipolarOutcome::NoPreviousFrame: return "no_previous_frame";
+    case EpipolarOutcome::TooFewMatches: return "too_few_matches";
+    case EpipolarOutcome::NoMotion: return "no_motion";
+    case EpipolarOutcome::Degenerate: return "rotation_or_plane";
+    case EpipolarOutcome::Untrusted: return "untrusted_model";
+  }
+  return "?";
+}
+
+EpipolarResult epipolarCheck(const cv::Mat& prev_gray, const cv::Mat& prev_mask, const cv::Mat& gray,
+                             const std::vector<cv::KeyPoint>& kps, std::vector<char>& keep, const DynamicSettings& s) {
+  EpipolarResult r;
+  if (prev_gray.empty() || prev_gray.size() != gray.size()) return r;
+  std::vector<std::size_t> idx;
+  std::vector<cv::Point2f> cur, prev, back;
+  for (std::size_t i = 0; i < kps.size(); ++i)
+    if (keep[i]) {
+      idx.push_back(i);
+      cur.push_back(kps[i].pt);
+    }
+  if (cur.empty()) {
+    r.outcome = EpipolarOutcome::TooFewMatches;
+    return r;
+  }
+  // Each keypoint followed back into the previous frame, and forward again as a consistency check.
+  std::vector<uchar> st1, st2;
+  std::vector<float> err;
+  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01);
+  cv::calcOpticalFlowPyrLK(gray, prev_gray, cur, prev, st1, err, cv::Size(21, 21), 3, crit);
+  cv::calcOpticalFlowPyrLK(prev_gray, gray, prev, back, st2, err, cv::Size(21, 21), 3, crit);
+  std::vector<char> valid(cur.size(), 0);
+  std::vector<cv::Point2f> model_prev, model_cur;
+  std::vector<double> flow;
+  for (std::size_t k = 0; k < cur.size(); ++k) {
+    if (!st1[k] || !st2[k] || cv::norm(back[k] - cur[k]) > 1.0) continue;
+    if (prev[k].x < 0 || prev[k].y < 0 || prev[k].x >= gray.cols || prev[k].y >= gray.rows) continue;
+    valid[k] = 1;
+    const bool was_dynamic = !prev_mask.empty() && prev_mask.at<uint8_t>(cvRound(prev[k].y), cvRound(prev[k].x));
+    if (was_dynamic) continue;
+    model_prev.push_back(prev[k]);
+    model_cur.push_back(cur[k]);
+    flow.push_back(cv::norm(cur[k] - prev[k]));
+  }
+  r.matches = static_cast<int>(model_cur.size());
+  if (r.matches < s.min_flow_matches) {
+    r.outcome = EpipolarOutcome::TooFewMatches;
+    return r;
+  }
+  std::vector<char> flagged(cur.size(), 0);
+  std::nth_element(flow.begin(), flow.begin() + flow.size() / 2, flow.end());
+  const double median_flow = flow[flow.size() / 2];
+  if (median_flow < s.min_motion_px) {
+    // The camera barely moved: no epipolar geometry to speak of, but then static points barely move either.
+    r.outcome = EpipolarOutcome::NoMotion;
+    for (std::size_t k = 0; k < cur.size(); ++k)
+      flagged[k] = valid[k] && cv::norm(cur[k] - prev[k]) > s.still_flow_threshold_px;
+  } else {
+    std::vector<uchar> f_inliers, h_inliers;
+    const cv::Mat F = cv::findFundamentalMat(model_prev, model_cur, cv::FM_RANSAC, s.epipolar_threshold_px, 0.99, f_inliers);
+    const cv::Mat H = cv::findHomography(model_prev, model_cur, cv::RANSAC, 2.0 * s.epipolar_threshold_px, h_inliers);
+    const int nf = F.empty() ? 0 : cv::countNonZero(f_inliers), nh = H.empty() ? 0 : cv::countNonZero(h_inliers);
+    if (F.rows != 3 || nf < s.min_flow_matches) {
+      r.outcome = EpipolarOutcome::TooFewMatches;
+      return r;
+    }
+    if (nh >= s.homography_ratio * nf) {
+      // Pure rotation or a planar scene: F is not determined, the homography is the right model.
+      r.outcome = EpipolarOutcome::Degenerate;
+      for (std::size_t k = 0; k < cur.size(); ++k) {
+        if (!valid[k]) continue;
+        const cv::Mat x = (cv::Mat_<double>(3, 1) << prev[k].x, prev[k].y, 1.0);
+        const cv::Mat y = H * x;
+        const cv::Point2f p(static_cast<float>(y.at<double>(0) / y.at<double>(2)), static_cast<float>(y.at<double>(1) / y.at<double>(2)));
+        flagged[k] = cv::norm(p - cur[k]) > 2.0 * s.epipolar_threshold_px;
+      }
+    } else {
+      r.outcome = EpipolarOutcome::Checked;
+      const cv::Matx33d Fm(F);
+      for (std::size_t k = 0; k < cur.size(); ++k) {
+        if (!valid[k]) continue;
+        const cv::Vec3d line = Fm * cv::Vec3d(prev[k].x, prev[k].y, 1.0);
+        const double d = std::abs(line[0] * cur[k].x + line[1] * cur[k].y + line[2]) /
+                         std::sqrt(line[0] * line[0] + line[1] * line[1]);
+        flagged[k] = d > s.epipolar_threshold_px;
+      }
+    }
+  }
+  const int n_flagged = static_cast<int>(std::count(flagged.begin(), flagged.end(), 1));
+  if (n_flagged > s.max_removed_share * cur.size()) {
+    r.outcome = EpipolarOutcome::Untrusted;  // would wipe out the frame: the model is wrong, not the world
+    return r;
+  }
+  for (std::size_t k = 0; k < cur.size(); ++k)
+    if (flagged[k]) keep[idx[k]] = 0;
+  r.removed = n_flagged;
+  return r;
+}
+
+}  // namespace ilslam

@@ -1,0 +1,51 @@
+#pragma once
+// Removal of keypoints on moving objects (the paper's "most aggressive" strategy, Sec. II-C):
+// step 1 drops every keypoint inside a detected dynamic object (box, or mask when a segmentation model gives one);
+// step 2 checks the rest against the epipolar geometry of the previous frame (DS-SLAM): keypoints tracked back by
+// pyramidal LK optical flow, a fundamental matrix by RANSAC from matches outside dynamic regions, and keypoints
+// farther than a threshold from their epipolar line removed. Degenerate geometry is detected and handled.
+#include <opencv2/core.hpp>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "dynamic/detection.hpp"
+
+namespace ilslam {
+
+struct DynamicSettings {
+  bool enabled = true;
+  std::set<std::string> classes{"person"};  // COCO names treated as dynamic
+  float min_score = 0.25f;
+  bool use_masks = false;                    // instance masks instead of boxes, when the detections carry them
+  double box_margin_px = 0.0;                // grow boxes by this much (async detection uses older boxes)
+  // When fewer keypoints than this survive the dynamic regions, features are extracted again with the regions
+  // excluded, so that the whole budget goes to the static part of the image (0: never).
+  int reextract_below = 500;
+  bool epipolar = true;
+  double epipolar_threshold_px = 1.0;        // DS-SLAM's threshold, as the paper
+  int min_flow_matches = 20;                 // fewer static matches: no epipolar check for the frame
+  double min_motion_px = 0.5;                // median flow below this: the camera barely moved
+  double still_flow_threshold_px = 2.0;      // ... then points moving more than this are dynamic
+  double homography_ratio = 0.9;             // H explains >= 90 % of F's inliers: rotation or plane (F degenerate)
+  double max_removed_share = 0.5;            // a model that flags more than this share is not trusted
+};
+
+// Mask (CV_8U, 255 = dynamic) of the detections of dynamic classes above the score.
+cv::Mat dynamicRegionMask(const std::vector<Detection>& detections, cv::Size size, const DynamicSettings& settings);
+
+enum class EpipolarOutcome { Checked, NoPreviousFrame, TooFewMatches, NoMotion, Degenerate, Untrusted };
+const char* toString(EpipolarOutcome o);
+
+struct EpipolarResult {
+  EpipolarOutcome outcome = EpipolarOutcome::NoPreviousFrame;
+  int matches = 0;  // static flow matches used for the model
+  int removed = 0;
+};
+
+// Step 2 on the keypoints still kept (keep[i] != 0); sets keep[i] = 0 for those found dynamic.
+EpipolarResult epipolarCheck(const cv::Mat& prev_gray, const cv::Mat& prev_mask, const cv::Mat& gray,
+                             const std::vector<cv::KeyPoint>& keypoints, std::vector<char>& keep,
+                             const DynamicSettings& settings);
+
+}  // namespace ilslam

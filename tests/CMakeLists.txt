@@ -12,6 +12,7 @@ add_executable(ilslam_tests
   test_sim.cpp
   test_yolo.cpp
   test_slam.cpp
+  test_dynamic.cpp
   helpers/temp_dir.cpp
 )
 target_include_directories(ilslam_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})

@@ -35,7 +35,7 @@ const char* toString(EpipolarOutcome o) {
     case EpipolarOutcome::NoPreviousFrame: return "no_previous_frame";
     case EpipolarOutcome::TooFewMatches: return "too_few_matches";
     case EpipolarOutcome::NoMotion: return "no_motion";
-    case EpipolarOutcome::Degenerate: return "rotation_or_plane";
+    case EpipolarOutcome::Degenerate: return "homography";
     case EpipolarOutcome::Untrusted: return "untrusted_model";
   }
   return "?";
@@ -60,8 +60,8 @@ EpipolarResult epipolarCheck(const cv::Mat& prev_gray, const cv::Mat& prev_mask,
   std::vector<uchar> st1, st2;
   std::vector<float> err;
   const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01);
-  cv::calcOpticalFlowPyrLK(gray, prev_gray, cur, prev, st1, err, cv::Size(21, 21), 3, crit);
-  cv::calcOpticalFlowPyrLK(prev_gray, gray, prev, back, st2, err, cv::Size(21, 21), 3, crit);
+  cv::calcOpticalFlowPyrLK(gray, prev_gray, cur, prev, st1, err, cv::Size(15, 15), 2, crit);
+  cv::calcOpticalFlowPyrLK(prev_gray, gray, prev, back, st2, err, cv::Size(15, 15), 2, crit);
   std::vector<char> valid(cur.size(), 0);
   std::vector<cv::Point2f> model_prev, model_cur;
   std::vector<double> flow;
@@ -98,7 +98,8 @@ EpipolarResult epipolarCheck(const cv::Mat& prev_gray, const cv::Mat& prev_mask,
       return r;
     }
     if (nh >= s.homography_ratio * nf) {
-      // Pure rotation or a planar scene: F is not determined, the homography is the right model.
+      // Pure rotation, a planar scene, or too little parallax between consecutive frames: F is poorly determined
+      // and the homography is the better model; points far from its transfer are dynamic.
       r.outcome = EpipolarOutcome::Degenerate;
       for (std::size_t k = 0; k < cur.size(); ++k) {
         if (!valid[k]) continue;

@@ -5,3 +5,8 @@ target_link_libraries(bench_eval PRIVATE ilslam benchmark::benchmark)
 add_executable(bench_sim bench_sim.cpp)
 target_include_directories(bench_sim PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(bench_sim PRIVATE ilslam benchmark::benchmark)
+
+add_executable(bench_detector bench_detector.cpp)
+target_include_directories(bench_detector PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(bench_detector PRIVATE ilslam benchmark::benchmark)
+target_compile_definitions(bench_detector PRIVATE ILSLAM_SHARED_DIR="${ILSLAM_SHARED_DIR}")

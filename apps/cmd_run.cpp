@@ -4,6 +4,7 @@
 #include <cstdlib>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "run_pipeline.hpp"
 #include "shared_paths.hpp"
 #include "sim/sequence.hpp"
@@ -59,7 +60,9 @@ void addDemoCommand(CLI::App& app) {
       const auto shared = defaultSharedDir();
       so.person_images = shared / "images";
       so.seg_model = shared / "models" / "yolov8n-seg_deq_fp32_640.onnx";
-      sim::renderSequence(so, seq);
+      ProgressBar bar("sim");
+      sim::renderSequence(so, seq, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
+      bar.finish();
     }
     RunOptions o;
     o.dataset = seq;

@@ -14,6 +14,7 @@ add_library(ilslam STATIC
   eval/ate.cpp
   eval/rpe.cpp
   eval/plot_svg.cpp
+  eval/odometry_baseline.cpp
   dynamic/detection.cpp
   dynamic/yolo_v8.cpp
   dynamic/onnxruntime_backend.cpp

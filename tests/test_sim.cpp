@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "eval/ate.hpp"
+#include "eval/odometry_baseline.hpp"
 #include "helpers/temp_dir.hpp"
 #include "io/text_table.hpp"
 #include "io/trajectory_io.hpp"
@@ -290,31 +291,9 @@ TEST(Sim, RgbdOdometryDriftsLittleOnStaticScenesAndMoreWithWalkers) {
     SimOptions o = shortOptions(preset, 2.0);
     o.seed = seed;
     renderSequence(o, dir.path());
-    const auto ds = TumDataset::open(dir.path());
-    const PinholeCamera cam = tumCameraPreset("fr3");
     // RgbdICPOdometry (photometric + ICP): OpenCV's plain photometric RgbdOdometry drifts 10 mm in 2 s even on
     // exact renders of a still camera, the ICP variants 1.6-1.8 mm (docs/sim.md).
-    cv::Ptr<cv::rgbd::RgbdICPOdometry> odo = cv::rgbd::RgbdICPOdometry::create(cam.cameraMatrix());
-    Trajectory est;
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    cv::Mat prev_gray, prev_depth;
-    for (std::size_t k = 0; k < ds.size(); ++k) {
-      const RgbdFrame f = ds.load(k);
-      cv::Mat gray;
-      cv::cvtColor(f.rgb, gray, cv::COLOR_BGR2GRAY);
-      if (!prev_gray.empty()) {
-        cv::Mat Rt;
-        if (odo->compute(prev_gray, prev_depth, cv::Mat(), gray, f.depth, cv::Mat(), Rt)) {
-          Eigen::Matrix4d M;
-          for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c) M(r, c) = Rt.at<double>(r, c);
-          T = T * Eigen::Isometry3d(M).inverse();  // Rt maps the previous frame's points into the current frame
-        }
-      }
-      est.push_back(StampedPose::fromIsometry(f.timestamp, T));
-      prev_gray = gray;
-      prev_depth = f.depth;
-    }
+    const Trajectory est = runOdometryBaseline(TumDataset::open(dir.path()), tumCameraPreset("fr3"), "rgbdicp");
     return computeAte(readTrajectory(dir.path() / "groundtruth.txt"), est).stats.rmse;
   };
   const double still = odometryAte("static_static", 1), walking = odometryAte("walking_static", 1);

@@ -86,6 +86,17 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   return r;
 }
 
+void Tracker::createPointFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t i) {
+  auto p = std::make_shared<MapPoint>(map_.nextMapPointId(), f.T_cw.inverse() * f.unprojectCamera(i), kf.get());
+  p->addObservation(kf.get(), i);
+  kf->addMapPoint(p, i);
+  p->updateDescriptor();
+  p->updateNormalAndDepth();
+  map_.addMapPoint(p);
+  f.points[i] = p;
+  f.outlier[i] = 0;
+}
+
 bool Tracker::initialize(Frame& f) {
   int with_depth = 0;
   for (float d : f.depth) with_depth += d > 0;
@@ -93,16 +104,8 @@ bool Tracker::initialize(Frame& f) {
     return false;
   f.T_cw = Eigen::Isometry3d::Identity();
   auto kf = std::make_shared<KeyFrame>(map_.nextKeyFrameId(), f);
-  for (std::size_t i = 0; i < f.size(); ++i) {
-    if (f.depth[i] <= 0) continue;
-    auto p = std::make_shared<MapPoint>(map_.nextMapPointId(), f.unprojectCamera(i), kf.get());
-    p->addObservation(kf.get(), i);
-    kf->addMapPoint(p, i);
-    p->updateDescriptor();
-    p->updateNormalAndDepth();
-    map_.addMapPoint(p);
-    f.points[i] = p;
-  }
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (f.depth[i] > 0) createPointFromDepth(f, kf, i);
   map_.addKeyFrame(kf);
   mapper_.insertKeyFrame(kf);
   reference_ = kf;
@@ -264,19 +267,11 @@ void Tracker::createKeyFrame(Frame& f) {
   for (std::size_t i = 0; i < f.size(); ++i)
     if (f.depth[i] > 0) by_depth.emplace_back(f.depth[i], i);
   std::sort(by_depth.begin(), by_depth.end());
-  const Eigen::Isometry3d T_wc = f.T_cw.inverse();
   int created = 0, considered = 0;
   for (auto [d, i] : by_depth) {
     const bool has = f.points[i] && !f.outlier[i] && f.points[i]->observationCount() > 0;
     if (!has) {
-      auto p = std::make_shared<MapPoint>(map_.nextMapPointId(), T_wc * f.unprojectCamera(i), kf.get());
-      p->addObservation(kf.get(), i);
-      kf->addMapPoint(p, i);
-      p->updateDescriptor();
-      p->updateNormalAndDepth();
-      map_.addMapPoint(p);
-      f.points[i] = p;
-      f.outlier[i] = 0;
+      createPointFromDepth(f, kf, i);
       ++created;
     }
     ++considered;

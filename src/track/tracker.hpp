@@ -60,6 +60,8 @@ class Tracker {
   void updateLocalMap(Frame& f);
   bool needKeyFrame(const Frame& f, int inliers) const;
   void createKeyFrame(Frame& f);
+  // A map point at keypoint i's depth, observed by kf and matched to the frame.
+  void createPointFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t i);
   int discardOutliers(Frame& f);
 
   Map& map_;

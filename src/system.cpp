@@ -50,12 +50,7 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
   s.camera = loadCameraSettings(file);
   YAML::Node root;
   try {
-    std::ifstream in(file);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    std::string text = ss.str();
-    if (text.rfind("%YAML:", 0) == 0) text.replace(0, text.find('\n'), "");
-    root = YAML::Load(text);
+    root = YAML::Load(readSettingsText(file));
   } catch (const YAML::Exception& e) {
     throw InputError(file, e.mark.line + 1, "invalid YAML: " + e.msg);
   }

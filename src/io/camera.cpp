@@ -72,8 +72,8 @@ double readDouble(const std::filesystem::path& file, const YAML::Node& node, con
   }
 }
 
-// OpenCV's FileStorage writes "%YAML:1.0", which is not a valid YAML directive; it is blanked (keeping line
-// numbers) so that ORB-SLAM settings files load as they are.
+}  // namespace
+
 std::string readSettingsText(const std::filesystem::path& file) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) throw InputError(file, 0, "settings file not found");
@@ -82,11 +82,9 @@ std::string readSettingsText(const std::filesystem::path& file) {
   std::stringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();
-  if (text.rfind("%YAML:", 0) == 0) text.replace(0, text.find('\n'), "");
+  if (text.rfind("%YAML:", 0) == 0) text.replace(0, text.find('\n'), "");  // keeps line numbers
   return text;
 }
-
-}  // namespace
 
 PinholeCamera loadCameraSettings(const std::filesystem::path& file) {
   YAML::Node root;

@@ -43,6 +43,10 @@ PinholeCamera tumCameraPreset(const std::string& name);
 // Throws InputError naming the file, the line and the key.
 PinholeCamera loadCameraSettings(const std::filesystem::path& file);
 
+// The text of a YAML settings file, with OpenCV's `%YAML:1.0` header line blanked (not valid YAML; ORB-SLAM files
+// have it). Throws InputError when the file is missing or unreadable.
+std::string readSettingsText(const std::filesystem::path& file);
+
 // The camera as the `camera:` map of our settings layout (YAML text, loadable by loadCameraSettings).
 std::string cameraSettingsYaml(const PinholeCamera& camera);
 

@@ -201,6 +201,9 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   extractor_.extract(gray, raw, desc);
   std::vector<char> keep(raw.size(), 1);
   cv::Mat mask;
+  // Optical flow back to the previous frame, while the detector may still be running.
+  FlowTracks flow;
+  if (dyn.enabled && dyn.epipolar) flow = trackToPreviousFrame(prev_gray_, gray, raw);
   if (dyn.enabled) {
     if (!input.dynamic_mask.empty()) {
       mask = input.dynamic_mask;
@@ -233,9 +236,10 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
       extractor_.extract(gray, raw, desc, mask);  // the feature budget to the static part only
       out.reextracted = true;
       removeInRegions();  // nothing should fall inside now; kept for corners at the mask's border
+      if (dyn.epipolar) flow = trackToPreviousFrame(prev_gray_, gray, raw);  // new keypoints, new flow
     }
     if (dyn.epipolar) {
-      const EpipolarResult e = epipolarCheck(prev_gray_, prev_mask_, gray, raw, keep, dyn);
+      const EpipolarResult e = epipolarCheck(flow, prev_mask_, raw, keep, dyn);
       out.epipolar = e.outcome;
       out.removed_by_epipolar = e.removed;
     }

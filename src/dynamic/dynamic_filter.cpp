@@ -41,35 +41,56 @@ const char* toString(EpipolarOutcome o) {
   return "?";
 }
 
+FlowTracks trackToPreviousFrame(const cv::Mat& prev_gray, const cv::Mat& gray, const std::vector<cv::KeyPoint>& kps) {
+  FlowTracks t;
+  if (prev_gray.empty() || prev_gray.size() != gray.size() || kps.empty()) return t;
+  std::vector<cv::Point2f> cur, back;
+  for (const auto& kp : kps) cur.push_back(kp.pt);
+  std::vector<uchar> st1, st2;
+  std::vector<float> err;
+  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01);
+  cv::calcOpticalFlowPyrLK(gray, prev_gray, cur, t.prev, st1, err, cv::Size(15, 15), 2, crit);
+  cv::calcOpticalFlowPyrLK(prev_gray, gray, t.prev, back, st2, err, cv::Size(15, 15), 2, crit);
+  t.valid.assign(cur.size(), 0);
+  for (std::size_t k = 0; k < cur.size(); ++k) {
+    const cv::Point2f& p = t.prev[k];
+    t.valid[k] = st1[k] && st2[k] && cv::norm(back[k] - cur[k]) <= 1.0 && p.x >= 0 && p.y >= 0 && p.x < gray.cols &&
+                 p.y < gray.rows;
+  }
+  return t;
+}
+
 EpipolarResult epipolarCheck(const cv::Mat& prev_gray, const cv::Mat& prev_mask, const cv::Mat& gray,
                              const std::vector<cv::KeyPoint>& kps, std::vector<char>& keep, const DynamicSettings& s) {
+  return epipolarCheck(trackToPreviousFrame(prev_gray, gray, kps), prev_mask, kps, keep, s);
+}
+
+EpipolarResult epipolarCheck(const FlowTracks& tracks, const cv::Mat& prev_mask,
+                             const std::vector<cv::KeyPoint>& kps, std::vector<char>& keep, const DynamicSettings& s) {
   EpipolarResult r;
-  if (prev_gray.empty() || prev_gray.size() != gray.size()) return r;
+  if (tracks.empty()) return r;
+  // The keypoints still kept, with their flow.
   std::vector<std::size_t> idx;
-  std::vector<cv::Point2f> cur, prev, back;
+  std::vector<cv::Point2f> cur, prev;
+  std::vector<char> valid;
   for (std::size_t i = 0; i < kps.size(); ++i)
     if (keep[i]) {
       idx.push_back(i);
       cur.push_back(kps[i].pt);
+      prev.push_back(tracks.prev[i]);
+      valid.push_back(tracks.valid[i]);
     }
   if (cur.empty()) {
     r.outcome = EpipolarOutcome::TooFewMatches;
     return r;
   }
-  // Each keypoint followed back into the previous frame, and forward again as a consistency check.
-  std::vector<uchar> st1, st2;
-  std::vector<float> err;
-  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01);
-  cv::calcOpticalFlowPyrLK(gray, prev_gray, cur, prev, st1, err, cv::Size(15, 15), 2, crit);
-  cv::calcOpticalFlowPyrLK(prev_gray, gray, prev, back, st2, err, cv::Size(15, 15), 2, crit);
-  std::vector<char> valid(cur.size(), 0);
   std::vector<cv::Point2f> model_prev, model_cur;
   std::vector<double> flow;
   for (std::size_t k = 0; k < cur.size(); ++k) {
-    if (!st1[k] || !st2[k] || cv::norm(back[k] - cur[k]) > 1.0) continue;
-    if (prev[k].x < 0 || prev[k].y < 0 || prev[k].x >= gray.cols || prev[k].y >= gray.rows) continue;
-    valid[k] = 1;
-    const bool was_dynamic = !prev_mask.empty() && prev_mask.at<uint8_t>(cvRound(prev[k].y), cvRound(prev[k].x));
+    if (!valid[k]) continue;
+    const bool was_dynamic =
+        !prev_mask.empty() && prev_mask.at<uint8_t>(std::min(cvRound(prev[k].y), prev_mask.rows - 1),
+                                                    std::min(cvRound(prev[k].x), prev_mask.cols - 1));
     if (was_dynamic) continue;
     model_prev.push_back(prev[k]);
     model_cur.push_back(cur[k]);

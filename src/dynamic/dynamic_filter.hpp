@@ -43,7 +43,21 @@ struct EpipolarResult {
   int removed = 0;
 };
 
-// Step 2 on the keypoints still kept (keep[i] != 0); sets keep[i] = 0 for those found dynamic.
+// Every keypoint followed back into the previous frame (pyramidal LK with a forward-backward check). Computed
+// apart from the check so that it can run while the detector is still busy with the frame.
+struct FlowTracks {
+  std::vector<cv::Point2f> prev;  // position in the previous frame
+  std::vector<char> valid;        // tracked and consistent
+  bool empty() const { return prev.empty(); }
+};
+FlowTracks trackToPreviousFrame(const cv::Mat& prev_gray, const cv::Mat& gray, const std::vector<cv::KeyPoint>& keypoints);
+
+// Step 2 on the keypoints still kept (keep[i] != 0); sets keep[i] = 0 for those found dynamic. `flow` from
+// trackToPreviousFrame (empty: no previous frame).
+EpipolarResult epipolarCheck(const FlowTracks& flow, const cv::Mat& prev_mask,
+                             const std::vector<cv::KeyPoint>& keypoints, std::vector<char>& keep,
+                             const DynamicSettings& settings);
+// Both steps at once.
 EpipolarResult epipolarCheck(const cv::Mat& prev_gray, const cv::Mat& prev_mask, const cv::Mat& gray,
                              const std::vector<cv::KeyPoint>& keypoints, std::vector<char>& keep,
                              const DynamicSettings& settings);

@@ -200,6 +200,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   cv::Mat desc;
   extractor_.extract(gray, raw, desc);
   std::vector<char> keep(raw.size(), 1);
+  std::vector<char> in_region(raw.size(), 0);  // inside a dynamic region (step 1)
   cv::Mat mask;
   // Optical flow back to the previous frame, while the detector may still be running.
   FlowTracks flow;
@@ -224,12 +225,14 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
       mask = dynamicRegionMask(dets, bgr.size(), region);
     }
     auto removeInRegions = [&] {
-      keep.assign(raw.size(), 1);
+      in_region.assign(raw.size(), 0);
       for (std::size_t i = 0; i < raw.size(); ++i) {
         const int x = std::clamp(cvRound(raw[i].pt.x), 0, mask.cols - 1), y = std::clamp(cvRound(raw[i].pt.y), 0, mask.rows - 1);
-        if (mask.at<uint8_t>(y, x)) keep[i] = 0;
+        in_region[i] = mask.at<uint8_t>(y, x) != 0;
       }
-      return static_cast<int>(std::count(keep.begin(), keep.end(), 0));
+      keep.assign(in_region.begin(), in_region.end());
+      for (auto& k : keep) k = !k;
+      return static_cast<int>(std::count(in_region.begin(), in_region.end(), 1));
     };
     out.removed_by_regions = removeInRegions();
     if (static_cast<int>(raw.size()) - out.removed_by_regions < dyn.reextract_below && out.removed_by_regions > 0) {
@@ -248,13 +251,10 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   }
   out.keypoints = static_cast<int>(raw.size());
   if (settings_.collect_removal_details) {
-    std::vector<char> after_regions(raw.size(), 1);
+    in_region.resize(raw.size(), 0);
     for (std::size_t i = 0; i < raw.size(); ++i) {
-      const int x = std::clamp(cvRound(raw[i].pt.x), 0, std::max(0, mask.cols - 1)),
-                y = std::clamp(cvRound(raw[i].pt.y), 0, std::max(0, mask.rows - 1));
-      after_regions[i] = mask.empty() || !mask.at<uint8_t>(y, x);
       out.raw_points.push_back(raw[i].pt);
-      out.removal.push_back(keep[i] ? 0 : (after_regions[i] ? 2 : 1));
+      out.removal.push_back(keep[i] ? 0 : (in_region[i] ? 1 : 2));
     }
   }
   auto frame = std::make_unique<Frame>(next_frame_id_++, timestamp, raw, desc, keep, depth, &sensor_);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <set>
 
 #include "feature/orb_extractor.hpp"
 #include "map/map_point.hpp"
@@ -131,10 +132,11 @@ int matchByProjection(Frame& f, const std::vector<MapPointPtr>& points, double t
 int matchByProjection(Frame& f, const KeyFrame& kf, const std::vector<char>& already, double th, int max_dist) {
   const SensorModel& s = *f.sensor;
   int matches = 0;
+  std::set<const MapPoint*> matched;  // built once: a scan of the frame per point would be quadratic
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (already[i] && f.points[i]) matched.insert(f.points[i].get());
   for (const auto& p : kf.validMapPoints()) {
-    bool found = false;
-    for (std::size_t i = 0; i < f.size() && !found; ++i) found = already[i] && f.points[i] == p;
-    if (found) continue;
+    if (matched.count(p.get())) continue;
     Projection pr;
     if (!projectInFrustum(*p, f.T_cw, s, pr, -1.0)) continue;
     const double radius = th * s.scales[pr.level];

@@ -6,6 +6,8 @@ add_executable(ilslam_cli
   cmd_run.cpp
   cmd_odometry.cpp
   run_pipeline.cpp
+  frame_picture.cpp
+  cmd_calibrate.cpp
   progress.cpp
   shared_paths.cpp
 )

@@ -10,5 +10,6 @@ void addSimCommand(CLI::App& app);
 void addRunCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 void addOdometryCommand(CLI::App& app);
+void addCalibrateAwareCommand(CLI::App& app);
 
 }  // namespace ilslam::cli

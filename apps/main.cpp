@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   ilslam::cli::addRunCommand(app);
   ilslam::cli::addDemoCommand(app);
   ilslam::cli::addOdometryCommand(app);
+  ilslam::cli::addCalibrateAwareCommand(app);
 
   try {
     app.parse(argc, argv);

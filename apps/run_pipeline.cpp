@@ -15,6 +15,7 @@
 #include "shared_paths.hpp"
 #include <opencv2/imgcodecs.hpp>
 #include "io/tum_dataset.hpp"
+#include "frame_picture.hpp"
 #include "progress.hpp"
 
 namespace ilslam::cli {
@@ -43,6 +44,28 @@ void writeFile(const fs::path& p, const std::string& text) {
   std::ofstream out(p);
   out << text;
   if (!out) throw std::runtime_error(p.string() + ": cannot write");
+}
+
+void writeModes(const fs::path& p, const std::vector<FrameModeRecord>& modes) {
+  std::ofstream out(p);
+  out << "# ilslam feature-aware decision per frame: timestamp Q mode (point | point_line)\n";
+  for (const auto& m : modes) out << fmt::format("{:.6f} {:.4f} {}\n", m.timestamp, m.quality.score, toString(m.mode));
+  if (!out) throw std::runtime_error(p.string() + ": cannot write");
+}
+
+void addLineRemovalQuality(const TrackOutput& out, const cv::Mat& gt_mask, LineRemovalQuality& q) {
+  for (std::size_t k = 0; k < out.line_segments.size(); ++k) {
+    LineFeature l;
+    const auto& [a, b] = out.line_segments[k];
+    for (int s = 0; s < LineFeature::kSamples; ++s) l.raw_samples[s] = a + (b - a) * (s / 4.0f);
+    const bool dynamic = samplesInMask(l, gt_mask) >= 3;
+    const uint8_t status = out.line_status[k];  // LineRemoval, or 3: kept and matched
+    const bool by_epipolar = status == static_cast<uint8_t>(LineRemoval::Epipolar);
+    ++q.lines;
+    q.dynamic += dynamic;
+    q.dynamic_removed += dynamic && (by_epipolar || status == static_cast<uint8_t>(LineRemoval::Region));
+    if (by_epipolar) ++q.removed_epipolar, q.removed_epipolar_static += !dynamic;
+  }
 }
 
 }  // namespace
@@ -85,6 +108,7 @@ SystemSettings settingsFor(const RunOptions& o) {
 RunSummary runDataset(const RunOptions& o) {
   SystemSettings settings = settingsFor(o);
   settings.deterministic = o.deterministic;
+  if (!o.lines.empty()) settings.line_use = parseLineUse(o.lines);
   RunSummary summary;
   std::optional<DetectionsFile> detections;
   if (o.no_dynamic) {
@@ -121,7 +145,12 @@ RunSummary runDataset(const RunOptions& o) {
   const fs::path masks_dir = o.dataset / "masks";
   std::error_code mec;
   const bool have_masks = fs::is_directory(masks_dir, mec) && settings.dynamic.enabled;
-  settings.collect_removal_details = have_masks;
+  settings.collect_removal_details = have_masks || o.save_frames > 0;
+  if (o.save_frames > 0 && !o.out.empty()) fs::create_directories(o.out / "frames");
+  summary.line_use = toString(settings.line_use);
+  LineRemovalQuality line_quality;
+  std::vector<double> lines_ms_pl;
+  double lines_ms_sum = 0, lines_sum = 0, lines_3d_sum = 0, line_inliers_sum = 0, lines_rr = 0, lines_re = 0;
   System system(settings);
   if (summary.detector_source.empty())
     summary.detector_source = settings.detector.model.empty() ? "none" : fs::path(settings.detector.model).filename().string();
@@ -155,12 +184,27 @@ RunSummary runDataset(const RunOptions& o) {
       input.detections = &file_dets;
     }
     const TrackOutput out = system.track(f.rgb, f.depth, f.timestamp, input);
+    summary.modes.push_back({f.timestamp, out.quality, out.mode});
+    lines_ms_sum += out.lines_ms;
+    if (out.mode == FeatureMode::PointLine) {
+      ++summary.point_line_frames;
+      lines_ms_pl.push_back(out.lines_ms);
+      lines_sum += out.lines_extracted;
+      lines_3d_sum += out.lines_with_3d;
+      line_inliers_sum += out.line_inliers;
+      lines_rr += out.lines_removed_by_regions;
+      lines_re += out.lines_removed_by_epipolar;
+    }
+    if (o.save_frames > 0 && !o.out.empty() && i % o.save_frames == 0)
+      saveFramePicture(o.out / "frames" / fmt::format("{:06d}_{}.png", i, toString(out.mode)), f.rgb, out,
+                       settings.quality.threshold);
     if (out.detection_ran) detector_ms.push_back(out.detector_ms);
     removed1 += out.removed_by_regions;
     removed2 += out.removed_by_epipolar;
     if (settings.dynamic.enabled) summary.epipolar_outcomes[toString(out.epipolar)]++;
     if (have_masks && !out.raw_points.empty()) {
       const cv::Mat m = cv::imread((masks_dir / ds.record(i).rgb.filename()).string(), cv::IMREAD_UNCHANGED);
+      if (!m.empty()) addLineRemovalQuality(out, m, line_quality);
       if (!m.empty())
         for (std::size_t k = 0; k < out.raw_points.size(); ++k) {
           const int x = std::clamp(cvRound(out.raw_points[k].x), 0, m.cols - 1),
@@ -194,6 +238,17 @@ RunSummary runDataset(const RunOptions& o) {
   summary.mean_removed_step1 = removed1 / tracked_frames;
   summary.mean_removed_step2 = removed2 / tracked_frames;
   if (have_masks) summary.removal = quality;
+  if (have_masks && line_quality.lines > 0) summary.line_removal = line_quality;
+  {
+    const double frames = std::max<std::size_t>(1, summary.modes.size()), pl = std::max<std::size_t>(1, summary.point_line_frames);
+    summary.lines_ms_per_frame = lines_ms_sum / frames;
+    summary.lines_ms_point_line = timingOf(lines_ms_pl);
+    summary.lines_per_pl_frame = lines_sum / pl;
+    summary.lines_3d_per_pl_frame = lines_3d_sum / pl;
+    summary.line_inliers_per_pl_frame = line_inliers_sum / pl;
+    summary.lines_removed_regions_per_pl_frame = lines_rr / pl;
+    summary.lines_removed_epipolar_per_pl_frame = lines_re / pl;
+  }
 
   const Trajectory camera = system.cameraTrajectory();
   if (auto gt_file = ds.groundTruth(); gt_file && camera.size() >= 3) {
@@ -210,6 +265,7 @@ RunSummary runDataset(const RunOptions& o) {
   writeTrajectory(o.out / "CameraTrajectory.txt", camera, "ilslam CameraTrajectory: every tracked frame, camera-to-world");
   writeTrajectory(o.out / "KeyFrameTrajectory.txt", system.keyFrameTrajectory(), "ilslam KeyFrameTrajectory");
   writeFile(o.out / "settings.yaml", settings.toYaml());
+  writeModes(o.out / "modes.txt", summary.modes);
   const auto& st = summary.stats;
   auto timing = [](const Timing& t) { return nlohmann::ordered_json{{"median", t.median}, {"mean", t.mean}}; };
   nlohmann::ordered_json j{{"dataset", o.dataset.string()},
@@ -254,6 +310,34 @@ RunSummary runDataset(const RunOptions& o) {
                                        {"static_removed_share", share(q.removed_step1_static + q.removed_step2_static,
                                                                       q.keypoints - q.dynamic)}};
   }
+  {
+    const double frames = std::max<std::size_t>(1, summary.modes.size());
+    nlohmann::ordered_json lj{{"use", summary.line_use},
+                              {"c_base", settings.quality.c_base},
+                              {"threshold", settings.quality.threshold},
+                              {"point_line_frames", summary.point_line_frames},
+                              {"point_line_share", summary.point_line_frames / frames},
+                              {"time_ms_per_frame", summary.lines_ms_per_frame},
+                              {"time_ms_point_line_frame", timing(summary.lines_ms_point_line)},
+                              {"extracted_per_point_line_frame", summary.lines_per_pl_frame},
+                              {"removed_regions_per_point_line_frame", summary.lines_removed_regions_per_pl_frame},
+                              {"removed_epipolar_per_point_line_frame", summary.lines_removed_epipolar_per_pl_frame},
+                              {"with_3d_per_point_line_frame", summary.lines_3d_per_pl_frame},
+                              {"inliers_per_point_line_frame", summary.line_inliers_per_pl_frame},
+                              {"map_lines", st.map_lines},
+                              {"lines_created", st.mapping.lines_created},
+                              {"lines_culled", st.mapping.lines_culled},
+                              {"line_matches_added_in_mapping", st.mapping.line_matches_added}};
+    if (summary.line_removal) {
+      const auto& q = *summary.line_removal;
+      auto share = [](std::size_t a, std::size_t b) { return b ? static_cast<double>(a) / b : 0.0; };
+      lj["removal_quality"] = {{"lines", q.lines},
+                               {"dynamic_lines", q.dynamic},
+                               {"recall", share(q.dynamic_removed, q.dynamic)},
+                               {"false_removal_share_epipolar", share(q.removed_epipolar_static, q.removed_epipolar)}};
+    }
+    j["lines"] = lj;
+  }
   if (summary.ate)
     j["ate"] = {{"pairs", summary.ate->stats.count}, {"rmse", summary.ate->stats.rmse}, {"std", summary.ate->stats.std}};
   if (summary.rpe)
@@ -277,6 +361,9 @@ void printSummary(const RunSummary& s) {
                 "%.1f by the epipolar check\n",
                 s.detector_source.c_str(), 100.0 * s.removal->dynamic_removed / s.removal->dynamic,
                 s.mean_removed_step1, s.mean_removed_step2);
+  if (!s.modes.empty())
+    std::printf("lines (%s): Point-Line mode in %.1f %% of frames; lines %.2f ms per frame on average\n",
+                s.line_use.c_str(), 100.0 * s.point_line_frames / s.modes.size(), s.lines_ms_per_frame);
   if (s.ate) std::printf("ATE RMSE %.4f m (S.D. %.4f, %zu poses)\n", s.ate->stats.rmse, s.ate->stats.std, s.ate->stats.count);
   if (s.rpe)
     std::printf("RPE trans RMSE %.4f m (S.D. %.4f), rot RMSE %.3f deg\n", s.rpe->translation.rmse, s.rpe->translation.std,

@@ -28,6 +28,8 @@ struct RunOptions {
   std::filesystem::path model;
   std::string backend;                 // empty: settings / auto
   bool asynchronous = false, segmentation = false, no_epipolar = false;
+  std::string lines;                   // never | always | aware; empty: the settings' (default aware)
+  std::size_t save_frames = 0;         // every N-th frame drawn into OUT/frames/ (0: none)
 };
 
 struct Timing {
@@ -38,6 +40,17 @@ struct Timing {
 struct RemovalQuality {
   std::size_t keypoints = 0, dynamic = 0, dynamic_removed = 0;
   std::size_t removed_step1 = 0, removed_step1_static = 0, removed_step2 = 0, removed_step2_static = 0;
+};
+
+// Removal of lines against the sim's masks: a line is on a person when 3 of its 5 samples are.
+struct LineRemovalQuality {
+  std::size_t lines = 0, dynamic = 0, dynamic_removed = 0, removed_epipolar = 0, removed_epipolar_static = 0;
+};
+
+struct FrameModeRecord {
+  double timestamp = 0;
+  FeatureQuality quality;
+  FeatureMode mode = FeatureMode::Point;
 };
 
 struct RunSummary {
@@ -53,6 +66,15 @@ struct RunSummary {
   std::optional<AteResult> ate;
   std::optional<RpeResult> rpe;
   std::string camera_name;
+  // Feature-aware lines.
+  std::string line_use;
+  std::vector<FrameModeRecord> modes;
+  std::size_t point_line_frames = 0;
+  double lines_ms_per_frame = 0;     // mean over all frames
+  Timing lines_ms_point_line;        // over Point-Line frames
+  double lines_per_pl_frame = 0, lines_3d_per_pl_frame = 0, line_inliers_per_pl_frame = 0;
+  double lines_removed_regions_per_pl_frame = 0, lines_removed_epipolar_per_pl_frame = 0;
+  std::optional<LineRemovalQuality> line_removal;
 };
 
 // The camera for a dataset: the settings file, an explicit preset, or (auto) the sim's meta.json, a TUM folder

@@ -30,6 +30,11 @@ add_library(ilslam STATIC
   sim/cutouts.cpp
   sim/sequence.cpp
   feature/orb_extractor.cpp
+  feature/line_extractor.cpp
+  aware/feature_quality.cpp
+  dynamic/line_filter.cpp
+  map/map_line.cpp
+  match/line_matcher.cpp
   map/frame.cpp
   map/map_point.cpp
   map/keyframe.cpp

@@ -99,6 +99,38 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
   get("detector", "nms_iou", s.detector.nms_iou);
   get("detector", "asynchronous", s.detector.asynchronous);
   get("detector", "async_margin_px", s.detector.async_margin_px);
+  std::string line_use, residual;
+  get("lines", "use", line_use);
+  if (!line_use.empty()) {
+    try {
+      s.line_use = parseLineUse(line_use);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(file, root["lines"]["use"].Mark().line + 1, e.what());
+    }
+  }
+  get("lines", "c_base", s.quality.c_base);
+  get("lines", "threshold", s.quality.threshold);
+  get("lines", "sub_grid", s.quality.sub_grid);
+  get("lines", "min_length_px", s.lines.min_length_px);
+  get("lines", "half_resolution", s.lines.half_resolution);
+  get("lines", "max_lines", s.lines.max_lines);
+  get("lines", "match_threshold", s.lines.match_threshold);
+  get("lines", "ratio", s.lines.ratio);
+  get("lines", "window_px", s.lines.window_px);
+  get("lines", "weight_length", s.lines.weight_length);
+  get("lines", "weight_angle", s.lines.weight_angle);
+  get("lines", "weight_response", s.lines.weight_response);
+  get("lines", "sigma_px", s.line_optimisation.sigma_px);
+  get("lines", "residual", residual);
+  if (!residual.empty()) {
+    try {
+      s.line_optimisation.kind = parseLineResidualKind(residual);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(file, root["lines"]["residual"].Mark().line + 1, e.what());
+    }
+  }
+  if (s.quality.c_base <= 0 || s.quality.sub_grid < 1 || s.lines.min_length_px < 0 || s.line_optimisation.sigma_px <= 0)
+    throw InputError(file, 0, "lines: c_base and sigma_px must be > 0, sub_grid >= 1, min_length_px >= 0");
   // ORB-SLAM keys users already have.
   if (root["ORBextractor.nFeatures"]) s.orb.features = root["ORBextractor.nFeatures"].as<int>();
   if (root["ORBextractor.scaleFactor"]) s.orb.scale_factor = root["ORBextractor.scaleFactor"].as<double>();
@@ -120,7 +152,14 @@ std::string SystemSettings::toYaml() const {
       dynamic.enabled, classes, dynamic.min_score, dynamic.use_masks, dynamic.epipolar, dynamic.epipolar_threshold_px,
       detector.model.string(), detector.backend, detector.input_size, detector.confidence, detector.nms_iou,
       detector.asynchronous, detector.async_margin_px);
-  return dyn + cameraSettingsYaml(camera) +
+  const std::string lin = fmt::format(
+      "lines:\n  use: {}\n  c_base: {}\n  threshold: {}\n  sub_grid: {}\n  min_length_px: {}\n  half_resolution: {}\n"
+      "  max_lines: {}\n  match_threshold: {}\n  ratio: {}\n  window_px: {}\n  weight_length: {}\n  weight_angle: {}\n"
+      "  weight_response: {}\n  residual: {}\n  sigma_px: {}\n",
+      toString(line_use), quality.c_base, quality.threshold, quality.sub_grid, lines.min_length_px, lines.half_resolution,
+      lines.max_lines, lines.match_threshold, lines.ratio, lines.window_px, lines.weight_length, lines.weight_angle,
+      lines.weight_response, toString(line_optimisation.kind), line_optimisation.sigma_px);
+  return dyn + lin + cameraSettingsYaml(camera) +
          fmt::format("orb:\n  features: {}\n  scale_factor: {}\n  levels: {}\n  fast_threshold: {}\n"
                      "  fast_min_threshold: {}\ntracking:\n  max_frames_between_keyframes: {}\n"
                      "  min_local_map_inliers: {}\n  local_map_radius: {}\nmapping:\n  ba_window: {}\n"
@@ -133,12 +172,14 @@ std::string SystemSettings::toYaml() const {
 }
 
 System::System(const SystemSettings& settings)
-    : settings_(settings), extractor_(settings.orb) {
+    : settings_(settings), extractor_(settings.orb), line_extractor_(settings.lines, settings.camera) {
   settings_.camera.validate();
   sensor_ = makeSensor(settings_, extractor_);
   map_ = std::make_unique<Map>();
+  settings_.mapping.lines = settings_.lines;
+  settings_.mapping.line_optimisation = settings_.line_optimisation;
   mapper_ = std::make_unique<LocalMapper>(*map_, settings_.mapping, !settings_.deterministic);
-  tracker_ = std::make_unique<Tracker>(*map_, *mapper_, settings_.tracking);
+  tracker_ = std::make_unique<Tracker>(*map_, *mapper_, settings_.tracking, settings_.lines, settings_.line_optimisation);
   if (settings_.dynamic.enabled && !settings_.detector.model.empty()) {
     YoloSettings y;
     y.model = settings_.detector.model;
@@ -202,6 +243,8 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   std::vector<char> keep(raw.size(), 1);
   std::vector<char> in_region(raw.size(), 0);  // inside a dynamic region (step 1)
   cv::Mat mask;
+  EpipolarResult epipolar;
+  std::vector<Detection> dets;
   // Optical flow back to the previous frame, while the detector may still be running.
   FlowTracks flow;
   if (dyn.enabled && dyn.epipolar) flow = trackToPreviousFrame(prev_gray_, gray, raw);
@@ -209,7 +252,6 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
     if (!input.dynamic_mask.empty()) {
       mask = input.dynamic_mask;
     } else {
-      std::vector<Detection> dets;
       DynamicSettings region = dyn;
       if (input.detections) {
         dets = *input.detections;
@@ -242,13 +284,24 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
       if (dyn.epipolar) flow = trackToPreviousFrame(prev_gray_, gray, raw);  // new keypoints, new flow
     }
     if (dyn.epipolar) {
-      const EpipolarResult e = epipolarCheck(flow, prev_mask_, raw, keep, dyn);
-      out.epipolar = e.outcome;
-      out.removed_by_epipolar = e.removed;
+      epipolar = epipolarCheck(flow, prev_mask_, raw, keep, dyn);
+      out.epipolar = epipolar.outcome;
+      out.removed_by_epipolar = epipolar.removed;
     }
+  }
+  // The feature-aware decision on the points that survived, then lines for a Point-Line frame.
+  std::vector<cv::Point2f> kept_points;
+  for (std::size_t i = 0; i < raw.size(); ++i)
+    if (keep[i]) kept_points.push_back(raw[i].pt);
+  out.quality = computeFeatureQuality(kept_points, gray.size(), settings_.quality);
+  out.mode = decideMode(settings_.line_use, out.quality.score, settings_.quality.threshold);
+  std::vector<LineFeature> lines;
+  if (out.mode == FeatureMode::PointLine) lines = extractStaticLines(gray, depth, mask, epipolar, out);
+  if (dyn.enabled) {
     prev_gray_ = gray;
     prev_mask_ = mask;
   }
+  if (settings_.collect_removal_details) out.detections = dets;
   out.keypoints = static_cast<int>(raw.size());
   if (settings_.collect_removal_details) {
     in_region.resize(raw.size(), 0);
@@ -259,6 +312,9 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   }
   auto frame = std::make_unique<Frame>(next_frame_id_++, timestamp, raw, desc, keep, depth, &sensor_);
   frame->dynamic_mask = mask;
+  frame->mode = out.mode;
+  frame->quality = out.quality.score;
+  frame->setLines(lines);
   out.extraction_ms = msSince(t0);
   t0 = std::chrono::steady_clock::now();
   const Tracker::Result r = tracker_->track(std::move(frame));
@@ -272,7 +328,48 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   out.T_wc = r.T_cw.inverse();
   out.keyframe = r.keyframe;
   out.inliers = r.inliers;
+  out.line_inliers = r.line_inliers;
+  if (settings_.collect_removal_details && r.line_inliers > 0) {
+    // Kept lines matched to the map (or the last frame) are drawn as matched.
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < out.line_status.size(); ++i)
+      if (out.line_status[i] == 0) {
+        if (k < r.line_matched.size() && r.line_matched[k]) out.line_status[i] = 3;
+        ++k;
+      }
+  }
   return out;
+}
+
+std::vector<LineFeature> System::extractStaticLines(const cv::Mat& gray, const cv::Mat& depth, const cv::Mat& mask,
+                                                    const EpipolarResult& epipolar, TrackOutput& out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const DynamicSettings& dyn = settings_.dynamic;
+  std::vector<LineFeature> all = line_extractor_.extract(gray);
+  std::vector<LineRemoval> removal(all.size(), LineRemoval::Kept);
+  if (dyn.enabled) {
+    for (std::size_t i = 0; i < all.size(); ++i)
+      if (samplesInMask(all[i], mask) >= settings_.line_epipolar.min_samples) removal[i] = LineRemoval::Region;
+    if (dyn.epipolar && !prev_gray_.empty()) {
+      const FlowTracks flow = trackToPreviousFrame(prev_gray_, gray, lineSamplePoints(all));
+      out.lines_removed_by_epipolar = epipolarCheckLines(all, flow, epipolar, dyn, settings_.line_epipolar, removal);
+    }
+  }
+  std::vector<LineFeature> kept;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    out.lines_removed_by_regions += removal[i] == LineRemoval::Region;
+    if (settings_.collect_removal_details) {
+      out.line_segments.emplace_back(all[i].raw_samples[0], all[i].raw_samples[4]);
+      out.line_status.push_back(static_cast<uint8_t>(removal[i]));
+    }
+    if (removal[i] != LineRemoval::Kept) continue;
+    line_extractor_.attachDepth(all[i], depth);
+    out.lines_with_3d += all[i].has_3d;
+    kept.push_back(all[i]);
+  }
+  out.lines_extracted = static_cast<int>(all.size());
+  out.lines_ms = msSince(t0);
+  return kept;
 }
 
 Eigen::Isometry3d System::keyFramePose(const KeyFrame* kf) const {
@@ -308,6 +405,7 @@ SystemStats System::stats() const {
   for (const auto& r : tracker_->records()) s.frames_tracked += r.tracked;
   s.keyframes = map_->keyFrameCount();
   s.map_points = map_->mapPointCount();
+  s.map_lines = map_->mapLineCount();
   s.lost_events = tracker_->lostEvents();
   s.relocalisations = tracker_->relocalisations();
   s.dynamic_points_culled = tracker_->dynamicPointsCulled();

@@ -10,7 +10,10 @@
 #include <vector>
 
 #include "core/pose.hpp"
+#include "aware/feature_quality.hpp"
 #include "dynamic/dynamic_filter.hpp"
+#include "dynamic/line_filter.hpp"
+#include "feature/line_extractor.hpp"
 #include "dynamic/yolo_v8.hpp"
 #include "feature/orb_extractor.hpp"
 #include "io/camera.hpp"
@@ -41,10 +44,16 @@ struct SystemSettings {
   bool deterministic = false;        // local mapping inline after each frame: the same input gives the same output
   DynamicSettings dynamic;           // removal of keypoints on moving objects (enabled = false: ORB-SLAM3-like)
   DetectorSettings detector;
-  bool collect_removal_details = false;  // fill TrackOutput::raw_points / removal (for evaluation against masks)
+  bool collect_removal_details = false;  // fill TrackOutput::raw_points / removal / lines (evaluation, pictures)
+  // Feature-aware line assistance: the score Q decides per frame (aware), or lines never / always.
+  LineUse line_use = LineUse::Aware;
+  FeatureQualitySettings quality;
+  LineSettings lines;
+  LineOptimisation line_optimisation;
+  LineEpipolarSettings line_epipolar;
 
-  // Reads the `camera:` map (or ORB-SLAM keys) plus optional `orb:`, `tracking:`, `mapping:`, `rgbd:`, `dynamic:`
-  // and `detector:` maps.
+  // Reads the `camera:` map (or ORB-SLAM keys) plus optional `orb:`, `tracking:`, `mapping:`, `rgbd:`, `dynamic:`,
+  // `detector:` and `lines:` maps.
   static SystemSettings load(const std::filesystem::path& file);
   std::string toYaml() const;
 };
@@ -67,10 +76,21 @@ struct TrackOutput {
   bool reextracted = false;  // features extracted again outside the dynamic regions
   std::vector<cv::Point2f> raw_points;  // with collect_removal_details: every extracted keypoint ...
   std::vector<uint8_t> removal;         // ... and what removed it: 0 kept, 1 dynamic region, 2 epipolar check
+  // The feature-aware decision and the lines of a Point-Line frame.
+  FeatureMode mode = FeatureMode::Point;
+  FeatureQuality quality;
+  double lines_ms = 0;                  // extraction, removal and depth of lines
+  int lines_extracted = 0, lines_removed_by_regions = 0, lines_removed_by_epipolar = 0, lines_with_3d = 0;
+  int line_inliers = 0;                 // lines that took part in the final pose
+  // With collect_removal_details: every extracted line (raw image endpoints) and its fate (LineRemoval, or 3 for
+  // a kept line matched to the map), the detections used and the dynamic mask.
+  std::vector<std::pair<cv::Point2f, cv::Point2f>> line_segments;
+  std::vector<uint8_t> line_status;
+  std::vector<Detection> detections;
 };
 
 struct SystemStats {
-  std::size_t frames = 0, frames_tracked = 0, keyframes = 0, map_points = 0;
+  std::size_t frames = 0, frames_tracked = 0, keyframes = 0, map_points = 0, map_lines = 0;
   int lost_events = 0, relocalisations = 0, dynamic_points_culled = 0;
   MappingStats mapping;
 };
@@ -98,10 +118,14 @@ class System {
 
  private:
   Eigen::Isometry3d keyFramePose(const KeyFrame* kf) const;  // T_cw, also for culled keyframes
+  // LSD lines of a Point-Line frame without those on moving objects (regions, then the epipolar check), with depth.
+  std::vector<LineFeature> extractStaticLines(const cv::Mat& gray, const cv::Mat& depth, const cv::Mat& mask,
+                                              const EpipolarResult& epipolar, TrackOutput& out);
 
   SystemSettings settings_;
   SensorModel sensor_;
   OrbExtractor extractor_;
+  LineExtractor line_extractor_;
   std::unique_ptr<Map> map_;
   std::unique_ptr<LocalMapper> mapper_;
   std::unique_ptr<Tracker> tracker_;

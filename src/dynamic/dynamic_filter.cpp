@@ -42,10 +42,15 @@ const char* toString(EpipolarOutcome o) {
 }
 
 FlowTracks trackToPreviousFrame(const cv::Mat& prev_gray, const cv::Mat& gray, const std::vector<cv::KeyPoint>& kps) {
-  FlowTracks t;
-  if (prev_gray.empty() || prev_gray.size() != gray.size() || kps.empty()) return t;
-  std::vector<cv::Point2f> cur, back;
+  std::vector<cv::Point2f> cur;
   for (const auto& kp : kps) cur.push_back(kp.pt);
+  return trackToPreviousFrame(prev_gray, gray, cur);
+}
+
+FlowTracks trackToPreviousFrame(const cv::Mat& prev_gray, const cv::Mat& gray, const std::vector<cv::Point2f>& cur) {
+  FlowTracks t;
+  if (prev_gray.empty() || prev_gray.size() != gray.size() || cur.empty()) return t;
+  std::vector<cv::Point2f> back;
   std::vector<uchar> st1, st2;
   std::vector<float> err;
   const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01);
@@ -122,6 +127,7 @@ EpipolarResult epipolarCheck(const FlowTracks& tracks, const cv::Mat& prev_mask,
       // Pure rotation, a planar scene, or too little parallax between consecutive frames: F is poorly determined
       // and the homography is the better model; points far from its transfer are dynamic.
       r.outcome = EpipolarOutcome::Degenerate;
+      r.H = cv::Matx33d(H);
       for (std::size_t k = 0; k < cur.size(); ++k) {
         if (!valid[k]) continue;
         const cv::Mat x = (cv::Mat_<double>(3, 1) << prev[k].x, prev[k].y, 1.0);
@@ -132,6 +138,7 @@ EpipolarResult epipolarCheck(const FlowTracks& tracks, const cv::Mat& prev_mask,
     } else {
       r.outcome = EpipolarOutcome::Checked;
       const cv::Matx33d Fm(F);
+      r.F = Fm;
       for (std::size_t k = 0; k < cur.size(); ++k) {
         if (!valid[k]) continue;
         const cv::Vec3d line = Fm * cv::Vec3d(prev[k].x, prev[k].y, 1.0);

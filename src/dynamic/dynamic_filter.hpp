@@ -41,6 +41,9 @@ struct EpipolarResult {
   EpipolarOutcome outcome = EpipolarOutcome::NoPreviousFrame;
   int matches = 0;  // static flow matches used for the model
   int removed = 0;
+  // The model the check used (Checked: F with x_cur^T F x_prev = 0; Degenerate: H with x_cur ~ H x_prev), for
+  // checking line samples with the same geometry.
+  cv::Matx33d F = cv::Matx33d::zeros(), H = cv::Matx33d::zeros();
 };
 
 // Every keypoint followed back into the previous frame (pyramidal LK with a forward-backward check). Computed
@@ -51,6 +54,7 @@ struct FlowTracks {
   bool empty() const { return prev.empty(); }
 };
 FlowTracks trackToPreviousFrame(const cv::Mat& prev_gray, const cv::Mat& gray, const std::vector<cv::KeyPoint>& keypoints);
+FlowTracks trackToPreviousFrame(const cv::Mat& prev_gray, const cv::Mat& gray, const std::vector<cv::Point2f>& points);
 
 // Step 2 on the keypoints still kept (keep[i] != 0); sets keep[i] = 0 for those found dynamic. `flow` from
 // trackToPreviousFrame (empty: no previous frame).

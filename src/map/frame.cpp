@@ -4,6 +4,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "feature/orb_extractor.hpp"
+#include "map/map_line.hpp"
 
 namespace ilslam {
 
@@ -112,6 +113,12 @@ std::vector<std::size_t> FeatureGrid::query(const std::vector<cv::KeyPoint>& key
         if (dx * dx + dy * dy < r * r) out.push_back(i);
       }
   return out;
+}
+
+void Frame::setLines(std::vector<LineFeature> l) {
+  lines = std::move(l);
+  line_matches.assign(lines.size(), nullptr);
+  line_outlier.assign(lines.size(), 0);
 }
 
 Eigen::Vector3d Frame::unprojectCamera(std::size_t i) const {

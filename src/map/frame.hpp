@@ -6,11 +6,14 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
+#include "aware/feature_quality.hpp"
+#include "feature/line_extractor.hpp"
 #include "map/camera_model.hpp"
 
 namespace ilslam {
 
 class MapPoint;
+class MapLine;
 class KeyFrame;
 class OrbExtractor;
 
@@ -57,6 +60,13 @@ class Frame {
   int excluded = 0;                          // keypoints dropped by the exclusion mask
   cv::Mat depth_image;                       // CV_32F metres, for checks against the map (shallow copy)
   cv::Mat dynamic_mask;                      // CV_8U, non-zero in dynamic regions (may be empty)
+  // The feature-aware decision travels with the frame: in Point-Line mode `lines` holds the static LSD segments.
+  FeatureMode mode = FeatureMode::Point;
+  double quality = 0;                        // Q of Eq. 1
+  std::vector<LineFeature> lines;
+  std::vector<std::shared_ptr<MapLine>> line_matches;  // per line, null where none
+  std::vector<char> line_outlier;
+  void setLines(std::vector<LineFeature> l);
 
   std::size_t size() const { return keys.size(); }
   // Indices of keypoints within radius r of (x, y), with octave in [min_level, max_level] (-1: any).

@@ -6,8 +6,8 @@ namespace ilslam {
 
 KeyFrame::KeyFrame(std::uint64_t id_, const Frame& f)
     : id(id_), frame_id(f.id), timestamp(f.timestamp), sensor(f.sensor), keys(f.keys),
-      descriptors(f.descriptors.clone()), depth(f.depth), u_right(f.u_right), T_cw_(f.T_cw),
-      points_(f.keys.size()) {
+      descriptors(f.descriptors.clone()), depth(f.depth), u_right(f.u_right), mode(f.mode), lines(f.lines),
+      T_cw_(f.T_cw), points_(f.keys.size()), map_lines_(f.lines.size()) {
   grid_.build(keys, *sensor);
 }
 
@@ -50,6 +50,29 @@ int KeyFrame::trackedMapPoints(int min_obs) const {
   for (auto& p : mapPoints())
     if (p && !p->isBad() && p->observationCount() >= min_obs) ++n;
   return n;
+}
+
+void KeyFrame::addMapLine(const MapLinePtr& l, std::size_t i) {
+  std::lock_guard<std::mutex> g(points_mutex_);
+  if (i < map_lines_.size()) map_lines_[i] = l;
+}
+void KeyFrame::eraseMapLine(std::size_t i) {
+  std::lock_guard<std::mutex> g(points_mutex_);
+  if (i < map_lines_.size()) map_lines_[i] = nullptr;
+}
+MapLinePtr KeyFrame::mapLine(std::size_t i) const {
+  std::lock_guard<std::mutex> g(points_mutex_);
+  return i < map_lines_.size() ? map_lines_[i] : nullptr;
+}
+std::vector<MapLinePtr> KeyFrame::mapLines() const {
+  std::lock_guard<std::mutex> g(points_mutex_);
+  return map_lines_;
+}
+std::vector<MapLinePtr> KeyFrame::validMapLines() const {
+  std::vector<MapLinePtr> out;
+  for (auto& l : mapLines())
+    if (l && !l->isBad()) out.push_back(l);
+  return out;
 }
 
 void KeyFrame::addConnection(KeyFrame* other, int w) {
@@ -179,6 +202,8 @@ void KeyFrame::setBad() {
   for (auto& [kf, w] : connections) kf->eraseConnection(this);
   for (std::size_t i = 0; i < size(); ++i)
     if (auto p = mapPoint(i)) p->eraseObservation(this);
+  for (const auto& l : mapLines())
+    if (l) l->eraseObservation(this);
   // Re-attach children: each to the candidate parent (this one's parent or an already re-attached sibling) with
   // which it shares the most points.
   std::set<KeyFrame*, KeyFrameIdLess> candidates;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "map/frame.hpp"
+#include "map/map_line.hpp"
 #include "map/map_point.hpp"
 
 namespace ilslam {
@@ -26,6 +27,8 @@ class KeyFrame {
   const cv::Mat descriptors;
   const std::vector<float> depth;
   const std::vector<float> u_right;
+  const FeatureMode mode;
+  const std::vector<LineFeature> lines;  // empty unless the frame was in Point-Line mode
 
   Eigen::Isometry3d pose() const;  // T_cw
   Eigen::Isometry3d poseInverse() const;
@@ -42,6 +45,13 @@ class KeyFrame {
   int trackedMapPoints(int min_observations) const;
   std::size_t size() const { return keys.size(); }
   std::vector<std::size_t> featuresInArea(double x, double y, double r) const { return grid_.query(keys, x, y, r); }
+
+  // Map line associations (index = line).
+  void addMapLine(const MapLinePtr& l, std::size_t index);
+  void eraseMapLine(std::size_t index);
+  MapLinePtr mapLine(std::size_t index) const;
+  std::vector<MapLinePtr> mapLines() const;  // lines.size() entries, null where none
+  std::vector<MapLinePtr> validMapLines() const;
 
   // Covisibility graph and spanning tree.
   void updateConnections();  // recount shared points with every other keyframe, link to the best as parent
@@ -69,6 +79,7 @@ class KeyFrame {
   mutable std::mutex pose_mutex_, points_mutex_, graph_mutex_;
   Eigen::Isometry3d T_cw_ = Eigen::Isometry3d::Identity();
   std::vector<MapPointPtr> points_;
+  std::vector<MapLinePtr> map_lines_;
   FeatureGrid grid_;
   std::map<KeyFrame*, int, KeyFrameIdLess> connections_;
   std::vector<KeyFrame*> ordered_;

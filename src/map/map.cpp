@@ -45,6 +45,24 @@ std::size_t Map::mapPointCount() const {
   std::lock_guard<std::mutex> l(mutex_);
   return points_.size();
 }
+void Map::addMapLine(const MapLinePtr& l) {
+  std::lock_guard<std::mutex> g(mutex_);
+  lines_[l->id] = l;
+}
+void Map::eraseMapLine(const MapLinePtr& l) {
+  std::lock_guard<std::mutex> g(mutex_);
+  lines_.erase(l->id);
+}
+std::vector<MapLinePtr> Map::mapLines() const {
+  std::lock_guard<std::mutex> g(mutex_);
+  std::vector<MapLinePtr> v;
+  for (auto& [id, l] : lines_) v.push_back(l);
+  return v;
+}
+std::size_t Map::mapLineCount() const {
+  std::lock_guard<std::mutex> g(mutex_);
+  return lines_.size();
+}
 KeyFramePtr Map::find(const KeyFrame* kf) const {
   std::lock_guard<std::mutex> l(mutex_);
   auto it = all_keyframes_.find(kf->id);
@@ -55,6 +73,8 @@ void Map::clear() {
   keyframes_.clear();
   all_keyframes_.clear();
   points_.clear();
+  lines_.clear();
+  next_line_id_ = 0;
   next_kf_id_ = 0;
   next_point_id_ = 0;
 }

@@ -1,5 +1,5 @@
 #pragma once
-// The map: all keyframes and map points. It owns them (shared_ptr); culled ones are marked bad and leave the
+// The map: all keyframes, map points and map lines. It owns them (shared_ptr); culled ones are marked bad and leave the
 // active sets, but keyframes are kept alive until the map goes, so raw KeyFrame* links in observations and graphs
 // never dangle and culled keyframes can still be placed in the trajectory through their parents.
 #include <atomic>
@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "map/keyframe.hpp"
+#include "map/map_line.hpp"
 #include "map/map_point.hpp"
 
 namespace ilslam {
@@ -23,11 +24,16 @@ class Map {
   std::vector<MapPointPtr> mapPoints() const;
   std::size_t keyFrameCount() const;
   std::size_t mapPointCount() const;
+  void addMapLine(const MapLinePtr& l);
+  void eraseMapLine(const MapLinePtr& l);
+  std::vector<MapLinePtr> mapLines() const;  // ordered by id
+  std::size_t mapLineCount() const;
   KeyFramePtr find(const KeyFrame* kf) const;
   void clear();
 
   std::uint64_t nextKeyFrameId() { return next_kf_id_++; }
   std::uint64_t nextMapPointId() { return next_point_id_++; }
+  std::uint64_t nextMapLineId() { return next_line_id_++; }
 
   // Held exclusively while an optimisation writes its results, shared by tracking while it reads the map.
   std::mutex& updateMutex() { return update_mutex_; }
@@ -37,7 +43,8 @@ class Map {
   std::mutex update_mutex_;
   std::map<std::uint64_t, KeyFramePtr> keyframes_, all_keyframes_;
   std::set<MapPointPtr> points_;
-  std::atomic<std::uint64_t> next_kf_id_{0}, next_point_id_{0};
+  std::map<std::uint64_t, MapLinePtr> lines_;
+  std::atomic<std::uint64_t> next_kf_id_{0}, next_point_id_{0}, next_line_id_{0};
 };
 
 }  // namespace ilslam

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "match/line_matcher.hpp"
 #include "match/matcher.hpp"
 #include "optimize/bundle_adjustment.hpp"
 
@@ -101,12 +102,28 @@ void LocalMapper::process(const KeyFramePtr& kf) {
   }
   kf->updateConnections();
   map_.addKeyFrame(kf);
+  if (!kf->lines.empty()) {
+    ++line_keyframes_;
+    const auto lines = kf->mapLines();
+    std::size_t created = 0;
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      const MapLinePtr& l = lines[i];
+      if (!l || l->isBad()) continue;
+      if (!l->observedBy(kf.get())) l->addObservation(kf.get(), i);
+      else if (l->first_keyframe_id == kf->id) recent_lines_.emplace_back(l, line_keyframes_), ++created;
+    }
+    std::lock_guard<std::mutex> g(stats_mutex_);
+    stats_.lines_created += created;
+  }
 
   cullRecentPoints(kf);
+  if (!kf->lines.empty()) cullRecentLines(kf);
   createNewPoints(kf);
+  if (!kf->lines.empty()) searchLinesByProjection(kf);
   if (queued() == 0) fuseWithNeighbours(kf);
   if (queued() == 0 && map_.keyFrameCount() > 2) {
-    const BundleResult r = runBundleAdjustment(buildLocalWindow(kf.get(), settings_.ba_window), map_, &abort_ba_);
+    const BundleResult r = runBundleAdjustment(
+        buildLocalWindow(kf.get(), settings_.ba_window, true, settings_.line_optimisation), map_, &abort_ba_);
     std::lock_guard<std::mutex> l(stats_mutex_);
     ++stats_.ba_runs;
     stats_.ba_aborted += r.aborted;
@@ -140,6 +157,59 @@ void LocalMapper::cullRecentPoints(const KeyFramePtr& kf) {
   }
   std::lock_guard<std::mutex> l(stats_mutex_);
   stats_.points_culled += culled;
+}
+
+void LocalMapper::cullRecentLines(const KeyFramePtr&) {
+  std::size_t culled = 0;
+  for (auto it = recent_lines_.begin(); it != recent_lines_.end();) {
+    const auto& [l, created_at] = *it;
+    const bool rare = l->isBad() || l->foundRatio() < 0.25 ||
+                      (line_keyframes_ >= created_at + 3 && l->observationCount() < 2);
+    if (rare) {
+      if (!l->isBad()) l->setBad();
+      map_.eraseMapLine(l);
+      ++culled;
+      it = recent_lines_.erase(it);
+    } else if (line_keyframes_ >= created_at + 3) {
+      it = recent_lines_.erase(it);  // survived its probation
+    } else {
+      ++it;
+    }
+  }
+  std::lock_guard<std::mutex> g(stats_mutex_);
+  stats_.lines_culled += culled;
+}
+
+void LocalMapper::searchLinesByProjection(const KeyFramePtr& kf) {
+  std::vector<MapLinePtr> candidates;
+  std::set<MapLine*> seen;
+  for (const auto& l : kf->validMapLines()) seen.insert(l.get());
+  for (KeyFrame* n : kf->bestCovisible(settings_.triangulation_neighbours))
+    for (const auto& l : n->validMapLines())
+      if (seen.insert(l.get()).second) candidates.push_back(l);
+  if (candidates.empty()) return;
+  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a->id < b->id; });
+  const auto own = kf->mapLines();
+  std::vector<char> taken(own.size(), 0);
+  // Lines this keyframe created itself may duplicate an older map line: those are searched too.
+  auto fresh = [&](const MapLinePtr& l) { return l && l->first_keyframe_id == kf->id && l->observationCount() == 1; };
+  for (std::size_t i = 0; i < own.size(); ++i) taken[i] = own[i] && !own[i]->isBad() && !fresh(own[i]);
+  const auto match = matchLinesByProjection(kf->lines, taken, kf->pose(), *kf->sensor, candidates, settings_.lines,
+                                            settings_.lines.window_px);
+  std::size_t added = 0;
+  for (std::size_t i = 0; i < match.size(); ++i) {
+    if (match[i] < 0) continue;
+    const MapLinePtr& l = candidates[match[i]];
+    if (fresh(own[i])) {  // the older line replaces the duplicate
+      own[i]->setBad();
+      map_.eraseMapLine(own[i]);
+    }
+    l->addObservation(kf.get(), i);
+    kf->addMapLine(l, i);
+    ++added;
+  }
+  std::lock_guard<std::mutex> g(stats_mutex_);
+  stats_.line_matches_added += added;
 }
 
 void LocalMapper::createNewPoints(const KeyFramePtr& kf) {

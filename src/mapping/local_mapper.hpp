@@ -10,7 +10,9 @@
 #include <mutex>
 #include <thread>
 
+#include "feature/line_extractor.hpp"
 #include "map/map.hpp"
+#include "optimize/line_residual.hpp"
 
 namespace ilslam {
 
@@ -18,11 +20,14 @@ struct MappingSettings {
   std::size_t triangulation_neighbours = 10;
   std::size_t ba_window = 20;
   double redundancy = 0.9;  // a keyframe whose points are 90 % seen by 3 other keyframes is culled
+  LineSettings lines;       // matching of map lines into new keyframes
+  LineOptimisation line_optimisation;
 };
 
 struct MappingStats {
   std::size_t keyframes_processed = 0, points_created = 0, points_culled = 0, points_fused = 0;
   std::size_t keyframes_culled = 0, ba_runs = 0, ba_aborted = 0;
+  std::size_t lines_created = 0, lines_culled = 0, line_matches_added = 0;
 };
 
 class LocalMapper {
@@ -49,6 +54,11 @@ class LocalMapper {
   void createNewPoints(const KeyFramePtr& kf);
   void fuseWithNeighbours(const KeyFramePtr& kf);
   void cullKeyFrames(const KeyFramePtr& kf);
+  // Map lines of the neighbouring keyframes projected into the new keyframe and matched to its lines.
+  void searchLinesByProjection(const KeyFramePtr& kf);
+  // Lines created recently are culled when rarely matched: found in under 25 % of the Point-Line frames that
+  // predicted them, or seen by a single keyframe after 3 more keyframes with lines.
+  void cullRecentLines(const KeyFramePtr& kf);
 
   Map& map_;
   MappingSettings settings_;
@@ -56,6 +66,8 @@ class LocalMapper {
   std::condition_variable cv_;
   std::deque<KeyFramePtr> queue_;
   std::list<MapPointPtr> recent_points_;
+  std::list<std::pair<MapLinePtr, std::size_t>> recent_lines_;  // with the count of line keyframes at creation
+  std::size_t line_keyframes_ = 0;
   std::atomic<bool> abort_ba_{false}, stop_{false}, idle_{true};
   mutable std::mutex stats_mutex_;
   MappingStats stats_;

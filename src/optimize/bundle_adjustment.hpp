@@ -1,11 +1,14 @@
 #pragma once
-// Bundle adjustment of keyframe poses and map points with Ceres. The problem builder decides what takes part:
-// the local window (a keyframe and its covisible keyframes free, the other observers of their points fixed).
+// Bundle adjustment of keyframe poses, map points and map lines with Ceres. The problem builder decides what
+// takes part: the local window (a keyframe and its covisible keyframes free, the other observers of their points
+// fixed) with points and lines; the global problem (every keyframe) with points only: lines help tracking and
+// local BA but never global BA (paper Sec. II-D, "hierarchical optimisation").
 #include <atomic>
 #include <vector>
 
 #include "map/keyframe.hpp"
 #include "map/map.hpp"
+#include "optimize/line_residual.hpp"
 
 namespace ilslam {
 
@@ -13,15 +16,22 @@ struct BundleProblem {
   std::vector<KeyFrame*> free_keyframes;
   std::vector<KeyFrame*> fixed_keyframes;
   std::vector<MapPointPtr> points;
+  std::vector<MapLinePtr> lines;  // empty for the global problem, by construction
+  LineOptimisation line_optimisation;
 };
 
 // The local window of ORB-SLAM's local BA around `kf` (at most `max_keyframes` covisible keyframes free).
-BundleProblem buildLocalWindow(KeyFrame* kf, std::size_t max_keyframes = 20);
+// With `with_lines`, the map lines the free keyframes observe take part too.
+BundleProblem buildLocalWindow(KeyFrame* kf, std::size_t max_keyframes = 20, bool with_lines = true,
+                               const LineOptimisation& line_optimisation = {});
+// Every active keyframe free (but the first, the map's anchor) and every map point; no lines.
+BundleProblem buildGlobalProblem(const Map& map);
 
 struct BundleResult {
   bool aborted = false;
   int observations = 0;
   int outliers_removed = 0;
+  int line_observations = 0, line_outliers_removed = 0;
 };
 
 // 5 iterations with a Huber kernel, then outliers (chi-square gate, or behind the camera) are dropped and 10 more

@@ -2,12 +2,13 @@
 
 #include <cmath>
 
+#include "map/map_line.hpp"
 #include "map/map_point.hpp"
 #include "optimize/reprojection_residual.hpp"
 
 namespace ilslam {
 
-int optimizePose(Frame& f) {
+int optimizePose(Frame& f, const LineOptimisation& lo) {
   const SensorModel& s = *f.sensor;
   const Intrinsics k{s.camera.fx, s.camera.fy, s.camera.cx, s.camera.cy, s.bf};
   struct Obs {
@@ -24,7 +25,22 @@ int optimizePose(Frame& f) {
     obs.push_back({i, f.points[i]->position(), Eigen::Vector3d(f.keys[i].pt.x, f.keys[i].pt.y, f.u_right[i]), dims,
                    s.inv_sigma2[f.keys[i].octave]});
   }
-  if (obs.size() < 3) return 0;
+  struct LineObs {
+    std::size_t index;
+    Eigen::Vector3d Ps, Pe;
+    LineObservation o;
+  };
+  std::vector<LineObs> lines;
+  for (std::size_t i = 0; i < f.line_matches.size(); ++i) {
+    const auto& ml = f.line_matches[i];
+    if (!ml) continue;
+    f.line_outlier[i] = 0;
+    const LineFeature& l = f.lines[i];
+    lines.push_back({i, ml->start(), ml->end(),
+                     LineObservation::fromEndpoints(Eigen::Vector2d(l.s.x, l.s.y), Eigen::Vector2d(l.e.x, l.e.y))});
+  }
+  if (obs.size() + lines.size() < 3) return 0;
+  const double line_inv_sigma = 1.0 / lo.sigma_px, line_gate = lineChi2Gate(lo.kind);
   double pose[6];
   poseToParameters(f.T_cw, pose);
   int inliers = 0;
@@ -44,6 +60,15 @@ int optimizePose(Frame& f) {
       problem.AddResidualBlock(cost, loss, pose);
       ++used;
     }
+    for (const auto& l : lines) {
+      if (f.line_outlier[l.index]) continue;
+      ceres::LossFunction* loss = round < 2 ? new ceres::HuberLoss(std::sqrt(line_gate)) : nullptr;
+      ceres::CostFunction* cost =
+          lo.kind == LineResidualKind::Endpoints ? PoseOnlyLineResidual<4>::create(l.Ps, l.Pe, l.o, line_inv_sigma, k)
+                                                 : PoseOnlyLineResidual<2>::create(l.Ps, l.Pe, l.o, line_inv_sigma, k);
+      problem.AddResidualBlock(cost, loss, pose);
+      ++used;
+    }
     if (used < 3) break;
     ceres::Solver::Options opt;
     opt.linear_solver_type = ceres::DENSE_QR;
@@ -58,6 +83,10 @@ int optimizePose(Frame& f) {
       const double chi2 = reprojectionChi2(T, o.point, o.uvr, o.dims, o.inv_sigma2, k);
       f.outlier[o.index] = chi2 > chi2Gate(o.dims);
       inliers += !f.outlier[o.index];
+    }
+    for (const auto& l : lines) {
+      f.line_outlier[l.index] = lineChi2(lo.kind, T, l.Ps, l.Pe, l.o, line_inv_sigma, k) > line_gate;
+      inliers += !f.line_outlier[l.index];
     }
     if (inliers < 10) break;
   }

@@ -8,6 +8,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "match/line_matcher.hpp"
 #include "match/matcher.hpp"
 #include "optimize/pose_optimizer.hpp"
 
@@ -22,8 +23,9 @@ const char* toString(TrackingState s) {
   return "?";
 }
 
-Tracker::Tracker(Map& map, LocalMapper& mapper, const TrackingSettings& settings)
-    : map_(map), mapper_(mapper), settings_(settings) {}
+Tracker::Tracker(Map& map, LocalMapper& mapper, const TrackingSettings& settings, const LineSettings& lines,
+                 const LineOptimisation& line_optimisation)
+    : map_(map), mapper_(mapper), settings_(settings), line_settings_(lines), line_optimisation_(line_optimisation) {}
 
 Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   Frame& f = *frame;
@@ -56,6 +58,12 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
       }
       for (std::size_t i = 0; i < f.size(); ++i)
         if (f.outlier[i]) f.points[i] = nullptr;
+      for (std::size_t i = 0; i < f.lines.size(); ++i)
+        if (f.line_outlier[i]) f.line_matches[i] = nullptr;
+      for (const auto& l : f.line_matches) {
+        r.line_inliers += l != nullptr;
+        r.line_matched.push_back(l != nullptr);
+      }
     } else {
       if (state_ == TrackingState::Ok) {
         ++lost_events_;
@@ -106,6 +114,8 @@ bool Tracker::initialize(Frame& f) {
   auto kf = std::make_shared<KeyFrame>(map_.nextKeyFrameId(), f);
   for (std::size_t i = 0; i < f.size(); ++i)
     if (f.depth[i] > 0) createPointFromDepth(f, kf, i);
+  for (std::size_t i = 0; i < f.lines.size(); ++i)
+    if (f.lines[i].has_3d) createLineFromDepth(f, kf, i);
   map_.addKeyFrame(kf);
   mapper_.insertKeyFrame(kf);
   reference_ = kf;
@@ -126,19 +136,50 @@ int Tracker::discardOutliers(Frame& f) {
       ++kept;
     }
   }
+  for (std::size_t i = 0; i < f.lines.size(); ++i) {
+    if (!f.line_matches[i]) continue;
+    if (f.line_outlier[i]) {
+      f.line_matches[i] = nullptr;
+      f.line_outlier[i] = 0;
+    } else {
+      ++kept;
+    }
+  }
   return kept;
+}
+
+std::vector<MapLinePtr> Tracker::lastFrameLines() const {
+  std::vector<MapLinePtr> out;
+  if (!last_) return out;
+  const Eigen::Isometry3d T_wc = last_->T_cw.inverse();
+  for (std::size_t i = 0; i < last_->lines.size(); ++i) {
+    const auto& m = last_->line_matches[i];
+    if (m && !m->isBad() && m->observationCount() > 0) out.push_back(m);
+    else if (last_->lines[i].has_3d)
+      out.push_back(std::make_shared<MapLine>(0, T_wc * last_->lines[i].Pc_s, T_wc * last_->lines[i].Pc_e, 0,
+                                              last_->lines[i].response));
+  }
+  return out;
+}
+
+int Tracker::matchLines(Frame& f, const std::vector<MapLinePtr>& candidates, double window_px) {
+  if (f.mode != FeatureMode::PointLine || f.lines.empty()) return 0;
+  return matchLinesByProjection(f, candidates, line_settings_, window_px);
 }
 
 bool Tracker::trackWithMotionModel(Frame& f) {
   f.T_cw = *velocity_ * last_->T_cw;
   std::fill(f.points.begin(), f.points.end(), nullptr);
-  int n = matchByProjection(f, *last_, 7.0);
+  std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
+  const auto last_lines = f.mode == FeatureMode::PointLine ? lastFrameLines() : std::vector<MapLinePtr>{};
+  int n = matchByProjection(f, *last_, 7.0) + matchLines(f, last_lines, line_settings_.window_px);
   if (n < 20) {
     std::fill(f.points.begin(), f.points.end(), nullptr);
-    n = matchByProjection(f, *last_, 14.0);
+    std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
+    n = matchByProjection(f, *last_, 14.0) + matchLines(f, last_lines, 2 * line_settings_.window_px);
   }
   if (n < 20) return false;
-  optimizePose(f);
+  optimizePose(f, line_optimisation_);
   return discardOutliers(f) >= 10;
 }
 
@@ -148,7 +189,9 @@ bool Tracker::trackReferenceKeyFrame(Frame& f) {
   if (matchByDescriptor(*reference_, f, 0.7, matches) < 15) return false;
   f.points = matches;
   f.T_cw = last_ ? last_->T_cw : reference_->pose();
-  optimizePose(f);
+  std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
+  if (f.mode == FeatureMode::PointLine) matchLines(f, lastFrameLines(), 2 * line_settings_.window_px);
+  optimizePose(f, line_optimisation_);
   return discardOutliers(f) >= 10;
 }
 
@@ -186,6 +229,11 @@ void Tracker::updateLocalMap(Frame& f) {
   for (KeyFrame* kf : local_keyframes_)
     for (const auto& p : kf->validMapPoints())
       if (seen.insert(p.get()).second) local_points_.push_back(p);
+  std::set<MapLine*> seen_lines;
+  local_lines_.clear();
+  for (KeyFrame* kf : local_keyframes_)
+    for (const auto& l : kf->validMapLines())
+      if (seen_lines.insert(l.get()).second) local_lines_.push_back(l);
 }
 
 void Tracker::cullDynamicPoints(Frame& f) {
@@ -227,7 +275,14 @@ int Tracker::trackLocalMap(Frame& f) {
     }
   const bool recently = relocalisations_ > 0 && f.id < last_relocalisation_frame_ + 2;
   matchByProjection(f, candidates, recently ? 5.0 : settings_.local_map_radius);
-  optimizePose(f);
+  if (f.mode == FeatureMode::PointLine && !f.lines.empty()) {
+    for (const auto& l : local_lines_) {
+      LineProjection pr;
+      if (!l->isBad() && projectLine(l->start(), l->end(), f.T_cw, *f.sensor, pr)) l->increaseVisible();
+    }
+    matchLines(f, local_lines_, line_settings_.window_px);
+  }
+  optimizePose(f, line_optimisation_);
   int inliers = 0;
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (!f.points[i]) continue;
@@ -235,6 +290,11 @@ int Tracker::trackLocalMap(Frame& f) {
       f.points[i]->increaseFound();
       if (f.points[i]->observationCount() > 0) ++inliers;
     }
+  }
+  for (std::size_t i = 0; i < f.lines.size(); ++i) {
+    if (!f.line_matches[i] || f.line_outlier[i]) continue;
+    if (f.line_matches[i]->observationCount() > 0) f.line_matches[i]->increaseFound();
+    ++inliers;  // a line constrains the pose like a point does (lines from the last frame's depth included)
   }
   return inliers;
 }
@@ -248,7 +308,17 @@ bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
     if (f.points[i] && !f.outlier[i]) ++tracked_close;
     else ++untracked_close;
   }
-  const bool need_close = tracked_close < 100 && untracked_close > 70;
+  bool need_close = tracked_close < 100 && untracked_close > 70;
+  if (f.mode == FeatureMode::PointLine) {
+    // Point-Line frames also need map lines to track against: new ones come with keyframes.
+    int tracked_lines = 0, new_lines = 0;
+    for (std::size_t i = 0; i < f.lines.size(); ++i) {
+      const bool in_map = f.line_matches[i] && f.line_matches[i]->observationCount() > 0;
+      tracked_lines += in_map;
+      new_lines += !in_map && f.lines[i].has_3d;
+    }
+    need_close = need_close || (tracked_lines < 15 && new_lines > 20);
+  }
   const double ratio = kfs < 2 ? 0.4 : 0.75;
   const bool c1a = f.id >= last_keyframe_frame_ + settings_.max_frames_between_keyframes;
   const bool c1b = mapper_.idle();
@@ -277,10 +347,28 @@ void Tracker::createKeyFrame(Frame& f) {
     ++considered;
     if (d > f.sensor->depth_threshold && considered > settings_.close_points_created) break;
   }
+  for (std::size_t i = 0; i < f.lines.size(); ++i) {
+    const auto& m = f.line_matches[i];
+    if (m && !f.line_outlier[i] && m->observationCount() > 0) kf->addMapLine(m, i);
+    else if (f.lines[i].has_3d && f.lines[i].Pc_s.z() < f.sensor->depth_threshold &&
+             f.lines[i].Pc_e.z() < f.sensor->depth_threshold)
+      createLineFromDepth(f, kf, i);
+  }
   map_.addKeyFrame(kf);
   mapper_.insertKeyFrame(kf);
   reference_ = kf;
   last_keyframe_frame_ = f.id;
+}
+
+void Tracker::createLineFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t i) {
+  const Eigen::Isometry3d T_wc = f.T_cw.inverse();
+  const LineFeature& l = f.lines[i];
+  auto ml = std::make_shared<MapLine>(map_.nextMapLineId(), T_wc * l.Pc_s, T_wc * l.Pc_e, kf->id, l.response);
+  ml->addObservation(kf.get(), i);
+  kf->addMapLine(ml, i);
+  map_.addMapLine(ml);
+  f.line_matches[i] = ml;
+  f.line_outlier[i] = 0;
 }
 
 bool Tracker::relocalise(Frame& f) {

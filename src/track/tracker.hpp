@@ -9,6 +9,7 @@
 #include "map/frame.hpp"
 #include "map/map.hpp"
 #include "mapping/local_mapper.hpp"
+#include "optimize/line_residual.hpp"
 
 namespace ilslam {
 
@@ -34,7 +35,9 @@ struct TrackedFrameRecord {
 
 class Tracker {
  public:
-  Tracker(Map& map, LocalMapper& mapper, const TrackingSettings& settings);
+  // In Point-Line frames (frame.mode) lines are matched and optimised with the points, with these settings.
+  Tracker(Map& map, LocalMapper& mapper, const TrackingSettings& settings, const LineSettings& lines = {},
+          const LineOptimisation& line_optimisation = {});
 
   struct Result {
     TrackingState state = TrackingState::NotInitialized;
@@ -42,6 +45,8 @@ class Tracker {
     bool keyframe = false;
     bool relocalised = false;
     int inliers = 0;
+    int line_inliers = 0;  // matched lines kept by the last optimisation (Point-Line frames)
+    std::vector<char> line_matched;  // per frame line
   };
   Result track(std::unique_ptr<Frame> frame);
 
@@ -63,10 +68,18 @@ class Tracker {
   // A map point at keypoint i's depth, observed by kf and matched to the frame.
   void createPointFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t i);
   int discardOutliers(Frame& f);
+  // Lines of the last frame as projection candidates: its map lines, else lines made from its own depth
+  // (temporary, like ORB-SLAM's visual-odometry points, not in the map).
+  std::vector<MapLinePtr> lastFrameLines() const;
+  int matchLines(Frame& f, const std::vector<MapLinePtr>& candidates, double window_px);
+  void createLineFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t i);
 
   Map& map_;
   LocalMapper& mapper_;
   TrackingSettings settings_;
+  LineSettings line_settings_;
+  LineOptimisation line_optimisation_;
+  std::vector<MapLinePtr> local_lines_;
   TrackingState state_ = TrackingState::NotInitialized;
   std::unique_ptr<Frame> last_;
   KeyFramePtr reference_;

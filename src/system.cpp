@@ -55,8 +55,11 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
     throw InputError(file, e.mark.line + 1, "invalid YAML: " + e.msg);
   }
   auto get = [&](const char* section, const char* key, auto& value) {
-    const YAML::Node n = root[section] ? root[section][key] : YAML::Node();
-    if (!n) return;
+    // A default-constructed YAML::Node is a defined null, not "absent": test the section and the key apart.
+    const YAML::Node& croot = root;
+    if (!croot[section]) return;
+    const YAML::Node n = croot[section][key];
+    if (!n || n.IsNull()) return;
     try {
       value = n.as<std::decay_t<decltype(value)>>();
     } catch (const YAML::Exception&) {

@@ -13,6 +13,7 @@ add_executable(ilslam_tests
   test_yolo.cpp
   test_slam.cpp
   test_dynamic.cpp
+  test_lines.cpp
   helpers/temp_dir.cpp
 )
 target_include_directories(ilslam_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})

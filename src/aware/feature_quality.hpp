@@ -26,8 +26,8 @@ struct FeatureQualitySettings {
   static constexpr int kCells = 3;  // G = 3 x 3
   int sub_grid = 4;                 // sigma_i from a 4 x 4 sub-grid inside each cell
   // Calibrated with `ilslam calibrate-aware` (docs/lines.md gives the command that produced these).
-  double c_base = 60.0;
-  double threshold = 1.5;
+  double c_base = 107.556;
+  double threshold = 1.4919;
 };
 
 struct FeatureQuality {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -29,6 +30,7 @@ LineExtractor::LineExtractor(const LineSettings& settings, const PinholeCamera& 
 std::vector<LineFeature> LineExtractor::extract(const cv::Mat& gray) const {
   std::vector<LineFeature> out;
   if (gray.empty()) return out;
+  if (gray.type() != CV_8UC1) throw std::invalid_argument("LineExtractor: the image must be 8-bit grey");
   const double scale = settings_.half_resolution ? 2.0 : 1.0;
   cv::Mat img = gray;
   if (settings_.half_resolution) cv::resize(gray, img, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
@@ -44,24 +46,32 @@ std::vector<LineFeature> LineExtractor::extract(const cv::Mat& gray) const {
   std::stable_sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   if (static_cast<int>(kept.size()) > settings_.max_lines) kept.resize(settings_.max_lines);
 
-  // Edge strength: gradient magnitude of the full-resolution image, averaged along the segment.
-  cv::Mat gx, gy, mag;
-  cv::Sobel(gray, gx, CV_32F, 1, 0, 3);
-  cv::Sobel(gray, gy, CV_32F, 0, 1, 3);
-  cv::magnitude(gx, gy, mag);
+  // Edge strength: gradient magnitude (central differences) of the full-resolution image, averaged along the
+  // segment; computed only where it is sampled.
+  auto gradient = [&gray](int x, int y) {
+    const double gx = 0.5 * (gray.at<uint8_t>(y, x + 1) - gray.at<uint8_t>(y, x - 1));
+    const double gy = 0.5 * (gray.at<uint8_t>(y + 1, x) - gray.at<uint8_t>(y - 1, x));
+    return std::hypot(gx, gy);
+  };
   const float fx = static_cast<float>(scale), off = static_cast<float>(0.5 * (scale - 1.0));
   for (const auto& [len, v] : kept) {
     LineFeature l;
     const cv::Point2f a(v[0] * fx + off, v[1] * fx + off), b(v[2] * fx + off, v[3] * fx + off);
     for (int k = 0; k < LineFeature::kSamples; ++k) l.raw_samples[k] = a + (b - a) * (k / 4.0f);
-    const int steps = std::max(2, static_cast<int>(len));
+    const int steps = std::max(2, static_cast<int>(len / 2));
     double sum = 0;
     int n = 0;
     for (int k = 0; k <= steps; ++k) {
       const cv::Point2f p = a + (b - a) * (static_cast<float>(k) / steps);
       const int x = cvRound(p.x), y = cvRound(p.y);
-      if (x < 0 || y < 0 || x >= mag.cols || y >= mag.rows) continue;
-      sum += mag.at<float>(y, x);
+      if (x < 1 || y < 1 || x >= gray.cols - 1 || y >= gray.rows - 1) continue;
+      // The edge lies between pixels: the strongest gradient of the 3 x 3 neighbourhood.
+      double g = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (x + dx >= 1 && y + dy >= 1 && x + dx < gray.cols - 1 && y + dy < gray.rows - 1)
+            g = std::max(g, gradient(x + dx, y + dy));
+      sum += g;
       ++n;
     }
     l.response = n ? static_cast<float>(sum / n) : 0.0f;

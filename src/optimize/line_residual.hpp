@@ -22,7 +22,7 @@ inline double lineChi2Gate(LineResidualKind k) { return k == LineResidualKind::E
 // How lines enter the optimisations.
 struct LineOptimisation {
   LineResidualKind kind = LineResidualKind::InfiniteLine;
-  double sigma_px = 1.0;  // image noise of an LSD line (full-resolution pixels)
+  double sigma_px = 2.0;  // image noise of an LSD line in full-resolution pixels (LSD runs at half resolution)
 };
 
 struct LineObservation {

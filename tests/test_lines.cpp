@@ -1,0 +1,448 @@
+// Feature-aware line assistance: the score (Eq. 1) and its calibration, LSD lines with samples and 3D fit, line
+// matching, dynamic removal of lines, line residuals in pose-only optimisation, points-only global BA, and the
+// system in never / always / aware.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <fstream>
+#include <random>
+
+#include "aware/feature_quality.hpp"
+#include "dynamic/line_filter.hpp"
+#include "eval/ate.hpp"
+#include "feature/line_extractor.hpp"
+#include "feature/orb_extractor.hpp"
+#include "helpers/temp_dir.hpp"
+#include "ilslam/system.hpp"
+#include "io/trajectory_io.hpp"
+#include "io/tum_dataset.hpp"
+#include "dynamic/detections_file.hpp"
+#include "map/map.hpp"
+#include "match/line_matcher.hpp"
+#include "optimize/bundle_adjustment.hpp"
+#include "optimize/pose_optimizer.hpp"
+#include "sim/sequence.hpp"
+
+using namespace ilslam;
+namespace fs = std::filesystem;
+
+namespace {
+
+SensorModel lineSensor() {
+  OrbExtractor orb;
+  SensorModel s;
+  s.camera = tumCameraPreset("fr3");
+  s.camera.distortion = {0, 0, 0, 0, 0};
+  s.bf = s.camera.fx * 0.08;
+  s.scales = orb.scales();
+  s.sigma2 = orb.sigma2();
+  s.inv_sigma2 = orb.invSigma2();
+  return s;
+}
+
+// A grey image with dark bars: horizontal ones at the given rows, over a faint texture (for optical flow).
+cv::Mat barsImage(int shift_x = 0, int bar_shift_y = 0) {
+  cv::Mat img(480, 640, CV_8U);
+  cv::RNG rng(3);
+  cv::Mat noise(480 + 40, 640 + 40, CV_8U);
+  rng.fill(noise, cv::RNG::UNIFORM, 150, 210);
+  cv::GaussianBlur(noise, noise, cv::Size(5, 5), 1.5);
+  noise(cv::Rect(20 - shift_x, 20, 640, 480)).copyTo(img);
+  cv::rectangle(img, cv::Rect(100 + shift_x, 100, 300, 12), cv::Scalar(30), -1);                 // static bar
+  cv::rectangle(img, cv::Rect(150 + shift_x, 300 + bar_shift_y, 320, 12), cv::Scalar(40), -1);  // maybe moving
+  return img;
+}
+
+std::vector<cv::Point2f> gridPoints(int step) {
+  std::vector<cv::Point2f> pts;
+  for (int y = step; y < 480; y += step)
+    for (int x = step; x < 640; x += step) pts.emplace_back(static_cast<float>(x), static_cast<float>(y));
+  return pts;
+}
+
+}  // namespace
+
+TEST(FeatureQuality, EvenSpreadScoresHigherThanClusteredAndEmptyCellsCountZero) {
+  FeatureQualitySettings s;
+  s.c_base = 20;
+  const auto even = computeFeatureQuality(gridPoints(16), cv::Size(640, 480), s);
+  for (double sigma : even.sigma) EXPECT_NEAR(sigma, 0.0, 0.35);  // a regular grid: nearly the same count per bin
+  std::vector<cv::Point2f> clustered;
+  for (const auto& p : gridPoints(16)) clustered.emplace_back(p.x * 0.2f, p.y * 0.2f);  // all in the first cell
+  const auto cl = computeFeatureQuality(clustered, cv::Size(640, 480), s);
+  for (int i = 1; i < FeatureQuality::kG; ++i) EXPECT_EQ(cl.counts[i], 0);
+  EXPECT_EQ(cl.counts[0], static_cast<int>(clustered.size()));
+  // Only cell 0 contributes: (c_0 / c_base + 1 / (1 + sigma_0)) / 9.
+  EXPECT_NEAR(cl.score, (cl.counts[0] / 20.0 + 1.0 / (1.0 + cl.sigma[0])) / 9.0, 1e-12);
+  // The same number of points spread evenly scores higher than clustered.
+  EXPECT_GT(even.score, cl.score);
+  // Clustered within a cell raises its sigma: half the bins empty.
+  std::vector<cv::Point2f> half;
+  for (const auto& p : gridPoints(8))
+    if (p.x < 106 && p.y < 160) half.push_back(p);  // the left half of cell 0: half its bins empty
+  const auto hq = computeFeatureQuality(half, cv::Size(640, 480), s);
+  EXPECT_GT(hq.sigma[0], 0.5);
+  EXPECT_EQ(computeFeatureQuality({}, cv::Size(640, 480), s).score, 0.0);
+}
+
+TEST(FeatureQuality, ModeFollowsTheThresholdOnlyWhenAware) {
+  EXPECT_EQ(decideMode(LineUse::Aware, 1.0, 1.5), FeatureMode::PointLine);
+  EXPECT_EQ(decideMode(LineUse::Aware, 1.5, 1.5), FeatureMode::Point);  // Q >= th: points suffice
+  EXPECT_EQ(decideMode(LineUse::Never, 0.1, 1.5), FeatureMode::Point);
+  EXPECT_EQ(decideMode(LineUse::Always, 9.0, 1.5), FeatureMode::PointLine);
+  EXPECT_EQ(parseLineUse("aware"), LineUse::Aware);
+  EXPECT_THROW(parseLineUse("sometimes"), std::invalid_argument);
+}
+
+TEST(FeatureQuality, CalibrationTakesTheMinimaSoNoCalibrationFrameIsPointLine) {
+  FeatureQualitySettings s;
+  std::vector<FeatureQuality> frames;
+  for (int step : {16, 20, 24, 18}) frames.push_back(computeFeatureQuality(gridPoints(step), cv::Size(640, 480), s));
+  frames.push_back(FeatureQuality{});  // a frame without keypoints is skipped
+  const AwareCalibration c = calibrateFeatureQuality(frames);
+  EXPECT_EQ(c.frames, 4u);
+  EXPECT_NEAR(c.c_base, frames[2].meanCount(), 1e-12);  // step 24: the fewest points
+  double min_q = 1e9;
+  for (int i = 0; i < 4; ++i) min_q = std::min(min_q, frames[i].scoreWith(c.c_base));
+  EXPECT_NEAR(c.threshold, min_q, 1e-12);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(decideMode(LineUse::Aware, frames[i].scoreWith(c.c_base), c.threshold), FeatureMode::Point);
+  EXPECT_THROW(calibrateFeatureQuality({FeatureQuality{}}), std::invalid_argument);
+}
+
+TEST(LineExtractor, FindsTheBarEdgesWithFiveSamplesAndADescriptor) {
+  const PinholeCamera cam = lineSensor().camera;
+  LineSettings ls;
+  LineExtractor ex(ls, cam);
+  const auto lines = ex.extract(barsImage());
+  ASSERT_GE(lines.size(), 4u);  // two long edges per bar
+  int long_horizontal = 0;
+  for (const auto& l : lines) {
+    EXPECT_GE(l.length, ls.min_length_px);
+    EXPECT_GT(l.response, 10.0f);
+    EXPECT_NEAR(cv::norm(l.raw_samples[2] - 0.5f * (l.raw_samples[0] + l.raw_samples[4])), 0.0, 1e-3);
+    EXPECT_NEAR(cv::norm(l.raw_samples[1] - 0.75f * l.raw_samples[0] - 0.25f * l.raw_samples[4]), 0.0, 1e-3);
+    if (l.length > 250 && std::abs(std::sin(l.angle)) < 0.05) ++long_horizontal;
+  }
+  EXPECT_GE(long_horizontal, 4);
+  // Opposite edges of a bar have opposite polarity: their directed angles differ by pi, so they never match.
+  LineFeature a = lines[0], b = lines[0];
+  b.angle = static_cast<float>(a.angle + CV_PI);
+  EXPECT_TRUE(std::isinf(lineDescriptorDistance(a, b, ls)));
+  EXPECT_NEAR(lineDescriptorDistance(a, a, ls), 0.0, 1e-12);
+  EXPECT_THROW(ex.extract(cv::Mat(10, 10, CV_32F)), std::invalid_argument);
+}
+
+TEST(LineExtractor, FitsThe3DLineFromValidDepthOnly) {
+  const SensorModel s = lineSensor();
+  LineExtractor ex(LineSettings{}, s.camera);
+  LineFeature l;
+  l.s = cv::Point2f(100, 200);
+  l.e = cv::Point2f(500, 260);
+  for (int k = 0; k < 5; ++k) l.raw_samples[k] = l.s + (l.e - l.s) * (k / 4.0f);
+  // A plane tilted in depth, z = 1.5 + 0.3 x: along the ray of pixel u, z = 1.5 / (1 - 0.3 (u - cx) / fx).
+  auto planeDepth = [&](double u) { return 1.5 / (1.0 - 0.3 * (u - s.camera.cx) / s.camera.fx); };
+  cv::Mat depth(480, 640, CV_32F);
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) depth.at<float>(v, u) = static_cast<float>(planeDepth(u));
+  ex.attachDepth(l, depth);
+  ASSERT_TRUE(l.has_3d);
+  EXPECT_EQ(l.depth_samples, 5);
+  // The nearest depth of the 3 x 3 neighbourhood is taken: within a pixel's worth of the plane.
+  EXPECT_NEAR(l.Pc_s.z(), planeDepth(100), 0.01);
+  EXPECT_NEAR(l.Pc_e.z(), planeDepth(500), 0.01);
+  const Eigen::Vector2d ps = s.camera.project(l.Pc_s), pe = s.camera.project(l.Pc_e);
+  EXPECT_NEAR(ps.x(), 100, 0.5);
+  EXPECT_NEAR(pe.y(), 260, 0.5);
+  // Depth only around S and Q1: not well separated, no 3D line.
+  cv::Mat sparse(480, 640, CV_32F, cv::Scalar(0));
+  depth(cv::Rect(0, 0, 250, 480)).copyTo(sparse(cv::Rect(0, 0, 250, 480)));
+  LineFeature m = l;
+  ex.attachDepth(m, sparse);
+  EXPECT_EQ(m.depth_samples, 2);
+  EXPECT_FALSE(m.has_3d);
+  // No depth at all.
+  ex.attachDepth(m, cv::Mat(480, 640, CV_32F, cv::Scalar(0)));
+  EXPECT_FALSE(m.has_3d);
+}
+
+TEST(LineDynamicRemoval, ThreeSamplesInADynamicRegionRemoveALine) {
+  LineFeature l;
+  for (int k = 0; k < 5; ++k) l.raw_samples[k] = cv::Point2f(100.0f + 50 * k, 200);
+  cv::Mat mask(480, 640, CV_8U, cv::Scalar(0));
+  mask(cv::Rect(180, 150, 200, 100)).setTo(255);  // covers the samples at x = 200, 250, 300
+  EXPECT_EQ(samplesInMask(l, mask), 3);
+  mask.setTo(0);
+  mask(cv::Rect(180, 150, 90, 100)).setTo(255);  // x = 200, 250
+  EXPECT_EQ(samplesInMask(l, mask), 2);
+}
+
+TEST(LineDynamicRemoval, EpipolarCheckRemovesAMovingLineAndKeepsStaticOnesWithOtherEndpoints) {
+  // Camera translating sideways: F = K^-T [t]x K^-1 with t = x, epipolar lines horizontal.
+  const SensorModel s = lineSensor();
+  const cv::Matx33d K = s.camera.cameraMatrix();
+  const cv::Matx33d tx(0, 0, 0, 0, 0, -1, 0, 1, 0);
+  EpipolarResult model;
+  model.outcome = EpipolarOutcome::Checked;
+  model.F = K.inv().t() * tx * K.inv();
+  DynamicSettings dyn;
+  auto lineAt = [](float x0, float x1, float y) {
+    LineFeature l;
+    for (int k = 0; k < 5; ++k) l.raw_samples[k] = cv::Point2f(x0 + (x1 - x0) * k / 4.0f, y);
+    return l;
+  };
+  // Static line: its samples move along the epipolar lines (any amount: parallax or the flow sliding along the
+  // edge). In the current frame LSD cut it longer than in the previous one: the samples differ, and still match.
+  std::vector<LineFeature> lines{lineAt(100, 420, 120), lineAt(150, 470, 300), lineAt(200, 220, 50)};
+  FlowTracks flow;
+  for (std::size_t i = 0; i < lines.size(); ++i)
+    for (int k = 0; k < 5; ++k) {
+      cv::Point2f p = lines[i].raw_samples[k];
+      const float dx = 6.0f + 3.0f * k;  // a slide that grows along the line
+      p.x -= dx;
+      if (i == 1) p.y -= 4.0f;  // the second line moved down by 4 px: off its epipolar lines
+      flow.prev.push_back(p);
+      flow.valid.push_back(1);
+    }
+  flow.valid[2 * 5 + 0] = flow.valid[2 * 5 + 1] = flow.valid[2 * 5 + 2] = 0;  // third: too few tracked samples
+  std::vector<LineRemoval> removal(lines.size(), LineRemoval::Kept);
+  EXPECT_EQ(epipolarCheckLines(lines, flow, model, dyn, LineEpipolarSettings{}, removal), 1);
+  EXPECT_EQ(removal[0], LineRemoval::Kept);
+  EXPECT_EQ(removal[1], LineRemoval::Epipolar);
+  EXPECT_EQ(removal[2], LineRemoval::Kept);
+  // Lines steep to the epipolar direction cannot be judged (aperture): a vertical line is kept whatever its flow.
+  std::vector<LineFeature> vertical{lineAt(0, 0, 0)};
+  for (int k = 0; k < 5; ++k) vertical[0].raw_samples[k] = cv::Point2f(300, 100.0f + 40 * k);
+  FlowTracks vflow;
+  for (const auto& p : vertical[0].raw_samples) vflow.prev.push_back(p + cv::Point2f(0, 5)), vflow.valid.push_back(1);
+  std::vector<LineRemoval> vr(1, LineRemoval::Kept);
+  EXPECT_EQ(epipolarCheckLines(vertical, vflow, model, dyn, LineEpipolarSettings{}, vr), 0);
+}
+
+TEST(LineDynamicRemoval, RealFlowOnImagesKeepsTheStaticBarAndRemovesTheMovedOne) {
+  // The whole image shifts 4 px (a homography: the Degenerate branch); the lower bar also moves down 5 px.
+  const cv::Mat prev = barsImage(0, 0), cur = barsImage(4, 5);
+  LineExtractor ex(LineSettings{}, lineSensor().camera);
+  const auto lines = ex.extract(cur);
+  DynamicSettings dyn;
+  std::vector<char> keep;
+  OrbExtractor orb;
+  std::vector<cv::KeyPoint> kps;
+  cv::Mat desc;
+  orb.extract(cur, kps, desc);
+  keep.assign(kps.size(), 1);
+  const EpipolarResult model = epipolarCheck(prev, cv::Mat(), cur, kps, keep, dyn);
+  ASSERT_TRUE(model.outcome == EpipolarOutcome::Degenerate || model.outcome == EpipolarOutcome::Checked)
+      << toString(model.outcome);
+  const FlowTracks flow = trackToPreviousFrame(prev, cur, lineSamplePoints(lines));
+  std::vector<LineRemoval> removal(lines.size(), LineRemoval::Kept);
+  epipolarCheckLines(lines, flow, model, dyn, LineEpipolarSettings{}, removal);
+  int upper_kept = 0, upper = 0, lower_removed = 0, lower = 0;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    if (lines[i].length < 250 || std::abs(std::sin(lines[i].angle)) > 0.05) continue;
+    const float y = lines[i].raw_samples[2].y;
+    if (y < 200) ++upper, upper_kept += removal[i] == LineRemoval::Kept;
+    else ++lower, lower_removed += removal[i] == LineRemoval::Epipolar;
+  }
+  ASSERT_GE(upper, 2);
+  ASSERT_GE(lower, 2);
+  EXPECT_EQ(upper_kept, upper);
+  // The moved bar is found; an edge whose flow window mixes the bar's and the background's motion fails the
+  // forward-backward check on most samples and is then kept for want of evidence.
+  EXPECT_GE(lower_removed, 1);
+}
+
+TEST(LineMatcher, MatchesAProjectedMapLineToItsObservationWithRatioTest) {
+  const SensorModel s = lineSensor();
+  const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  auto observe = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b, float response) {
+    LineFeature l;
+    const Eigen::Vector2d pa = s.camera.project(a), pb = s.camera.project(b);
+    l.s = cv::Point2f(static_cast<float>(pa.x()), static_cast<float>(pa.y()));
+    l.e = cv::Point2f(static_cast<float>(pb.x()), static_cast<float>(pb.y()));
+    l.length = static_cast<float>(cv::norm(l.e - l.s));
+    l.angle = static_cast<float>(std::atan2(l.e.y - l.s.y, l.e.x - l.s.x));
+    l.response = response;
+    return l;
+  };
+  const Eigen::Vector3d a(-0.3, -0.2, 2.0), b(0.4, -0.1, 2.2), c(-0.2, 0.3, 1.8), d(-0.2, -0.2, 1.7);
+  std::vector<LineFeature> obs{observe(c, d, 60), observe(a, b, 80)};
+  obs[1].s += cv::Point2f(3, 2);  // a little off, and cut shorter by LSD
+  obs[1].e = obs[1].s + 0.7f * (obs[1].e - obs[1].s);
+  obs[1].length *= 0.7f;
+  auto ml = std::make_shared<MapLine>(1, a, b, 0, 80.0f);
+  auto other = std::make_shared<MapLine>(2, c, d, 0, 60.0f);
+  LineSettings ls;
+  auto m = matchLinesByProjection(obs, {}, T, s, {ml, other}, ls, ls.window_px);
+  EXPECT_EQ(m[1], 0);
+  EXPECT_EQ(m[0], 1);
+  // Two identical observations of the same line: ambiguous, the ratio test refuses.
+  std::vector<LineFeature> twice{observe(a, b, 80), observe(a, b, 80)};
+  m = matchLinesByProjection(twice, {}, T, s, {ml}, ls, ls.window_px);
+  EXPECT_EQ(m[0], -1);
+  EXPECT_EQ(m[1], -1);
+  // Out of the window: no match.
+  Eigen::Isometry3d moved = T;
+  moved.translation().y() = 0.1;  // ~27 px at 2 m
+  m = matchLinesByProjection(obs, {}, moved, s, {ml}, ls, ls.window_px);
+  EXPECT_EQ(m[1], -1);
+}
+
+TEST(LineOptimisation, PoseFromFewPointsAndManyLinesForBothResidualKinds) {
+  const SensorModel s = lineSensor();
+  Eigen::Isometry3d T_true = Eigen::Isometry3d::Identity();
+  T_true.linear() = Eigen::AngleAxisd(0.1, Eigen::Vector3d(0.3, 1, 0.1).normalized()).toRotationMatrix();
+  T_true.translation() = Eigen::Vector3d(0.1, -0.05, 0.2);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ux(-1.0, 1.0), uz(1.5, 3.5);
+  for (const auto kind : {LineResidualKind::InfiniteLine, LineResidualKind::Endpoints}) {
+    // Four points (too few alone for the 4-round optimisation to be trusted), 25 lines.
+    std::vector<cv::KeyPoint> keys;
+    std::vector<float> depth;
+    std::vector<Eigen::Vector3d> world;
+    while (keys.size() < 4) {
+      const Eigen::Vector3d pc(ux(rng), ux(rng) * 0.7, uz(rng));
+      const Eigen::Vector2d uv = s.camera.project(pc);
+      if (!s.inImage(uv.x(), uv.y())) continue;
+      keys.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()), 31.f);
+      depth.push_back(static_cast<float>(pc.z()));
+      world.push_back(T_true.inverse() * pc);
+    }
+    Frame f(0, 0.0, keys, cv::Mat::zeros(4, 32, CV_8U), depth, &s);
+    for (std::size_t i = 0; i < keys.size(); ++i) f.points[i] = std::make_shared<MapPoint>(i, world[i], nullptr);
+    std::vector<LineFeature> lines;
+    std::vector<MapLinePtr> maplines;
+    while (lines.size() < 25) {
+      const Eigen::Vector3d a(ux(rng), ux(rng) * 0.7, uz(rng)), b = a + Eigen::Vector3d(ux(rng), ux(rng), ux(rng) * 0.3) * 0.5;
+      const Eigen::Vector2d pa = s.camera.project(a), pb = s.camera.project(b);
+      if (!s.inImage(pa.x(), pa.y()) || !s.inImage(pb.x(), pb.y()) || (pa - pb).norm() < 40) continue;
+      LineFeature l;
+      l.s = cv::Point2f(static_cast<float>(pa.x()), static_cast<float>(pa.y()));
+      l.e = cv::Point2f(static_cast<float>(pb.x()), static_cast<float>(pb.y()));
+      lines.push_back(l);
+      maplines.push_back(std::make_shared<MapLine>(lines.size(), T_true.inverse() * a, T_true.inverse() * b, 0, 50.f));
+    }
+    f.setLines(lines);
+    for (std::size_t i = 0; i < lines.size(); ++i) f.line_matches[i] = maplines[i];
+    Eigen::Isometry3d start = T_true;
+    start.translation() += Eigen::Vector3d(0.03, -0.02, 0.03);
+    start.linear() = Eigen::AngleAxisd(0.03, Eigen::Vector3d::UnitX()).toRotationMatrix() * start.linear();
+    f.T_cw = start;
+    LineOptimisation lo;
+    lo.kind = kind;
+    const int inliers = optimizePose(f, lo);
+    EXPECT_EQ(inliers, 29) << toString(kind);
+    EXPECT_LT((f.T_cw.translation() - T_true.translation()).norm(), 1e-3) << toString(kind);
+    EXPECT_LT(Eigen::AngleAxisd(f.T_cw.linear() * T_true.linear().transpose()).angle(), 1e-3) << toString(kind);
+  }
+}
+
+TEST(BundleAdjustment, GlobalProblemIsPointsOnlyWhileTheLocalWindowHasLines) {
+  const SensorModel s = lineSensor();
+  Map map;
+  std::vector<cv::KeyPoint> keys{cv::KeyPoint(320, 240, 31.f), cv::KeyPoint(100, 100, 31.f)};
+  std::vector<KeyFramePtr> kfs;
+  for (int k = 0; k < 3; ++k) {
+    Frame f(k, k, keys, cv::Mat::zeros(2, 32, CV_8U), {2.0f, 2.0f}, &s);
+    f.T_cw.translation() = Eigen::Vector3d(0.05 * k, 0, 0);
+    LineFeature l;
+    l.s = cv::Point2f(200, 200);
+    l.e = cv::Point2f(400, 210);
+    f.setLines({l});
+    kfs.push_back(std::make_shared<KeyFrame>(map.nextKeyFrameId(), f));
+    map.addKeyFrame(kfs.back());
+  }
+  auto p = std::make_shared<MapPoint>(map.nextMapPointId(), Eigen::Vector3d(0, 0, 2), kfs[0].get());
+  auto ml = std::make_shared<MapLine>(map.nextMapLineId(), Eigen::Vector3d(-0.5, -0.1, 2), Eigen::Vector3d(0.3, -0.1, 2),
+                                      0, 50.f);
+  for (auto& kf : kfs) {
+    p->addObservation(kf.get(), 0);
+    kf->addMapPoint(p, 0);
+    ml->addObservation(kf.get(), 0);
+    kf->addMapLine(ml, 0);
+  }
+  map.addMapPoint(p);
+  map.addMapLine(ml);
+  for (auto& kf : kfs) kf->updateConnections();
+  const BundleProblem global = buildGlobalProblem(map);
+  EXPECT_EQ(global.free_keyframes.size(), 3u);
+  EXPECT_EQ(global.points.size(), 1u);
+  EXPECT_TRUE(global.lines.empty());
+  const BundleProblem local = buildLocalWindow(kfs[2].get(), 20, true);
+  EXPECT_EQ(local.lines.size(), 1u);
+  EXPECT_TRUE(buildLocalWindow(kfs[2].get(), 20, false).lines.empty());
+  // Running the global problem leaves the map line untouched.
+  const Eigen::Vector3d before = ml->start();
+  const BundleResult r = runBundleAdjustment(global, map, nullptr);
+  EXPECT_EQ(r.line_observations, 0);
+  EXPECT_EQ(ml->start(), before);
+  const BundleResult rl = runBundleAdjustment(local, map, nullptr);
+  EXPECT_EQ(rl.line_observations, 3);
+}
+
+TEST(LineSettingsFile, ReadsTheLinesMapAndNamesBadValues) {
+  test::TempDir dir;
+  const auto good = dir.path() / "good.yaml";
+  std::ofstream(good) << "camera:\n  name: fr3\n  width: 640\n  height: 480\n  fx: 535.4\n  fy: 539.2\n  cx: 320.1\n  cy: 247.6\nlines:\n  use: always\n  c_base: 80\n  threshold: 1.2\n  residual: endpoints\n";
+  const SystemSettings s = SystemSettings::load(good);
+  EXPECT_EQ(s.line_use, LineUse::Always);
+  EXPECT_DOUBLE_EQ(s.quality.c_base, 80);
+  EXPECT_DOUBLE_EQ(s.quality.threshold, 1.2);
+  EXPECT_EQ(s.line_optimisation.kind, LineResidualKind::Endpoints);
+  const auto bad = dir.path() / "bad.yaml";
+  std::ofstream(bad) << "camera:\n  name: fr3\n  width: 640\n  height: 480\n  fx: 535.4\n  fy: 539.2\n  cx: 320.1\n  cy: 247.6\nlines:\n  use: sometimes\n";
+  try {
+    SystemSettings::load(bad);
+    FAIL() << "no error";
+  } catch (const std::exception& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("bad.yaml:10"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("never, always, aware"), std::string::npos) << msg;
+  }
+}
+
+TEST(LinesSystem, LowTextureWithPeopleTracksWithLinesAndNeverMode) {
+  test::TempDir dir;
+  sim::SimOptions o;
+  sim::applyPreset("lowtex_walking", o);
+  o.seconds = 4.0;
+  sim::renderSequence(o, dir.path());
+  const auto ds = TumDataset::open(dir.path());
+  const DetectionsFile dets = DetectionsFile::read(dir.path() / "detections.txt");
+  const Trajectory gt = readTrajectory(dir.path() / "groundtruth.txt");
+  for (const auto use : {LineUse::Always, LineUse::Never, LineUse::Aware}) {
+    SystemSettings settings;
+    settings.camera.distortion = {0, 0, 0, 0, 0};
+    settings.deterministic = true;
+    settings.line_use = use;
+    System system(settings);
+    std::size_t point_line = 0, with_line_inliers = 0;
+    for (std::size_t i = 0; i < ds.size(); ++i) {
+      const RgbdFrame f = ds.load(i);
+      const auto boxes = dets.at(f.timestamp);
+      FrameInput in;
+      in.detections = &boxes;
+      const TrackOutput out = system.track(f.rgb, f.depth, f.timestamp, in);
+      point_line += out.mode == FeatureMode::PointLine;
+      with_line_inliers += out.line_inliers > 0;
+      if (use == LineUse::Never) EXPECT_EQ(out.lines_extracted, 0);
+    }
+    system.shutdown();
+    const auto st = system.stats();
+    if (use == LineUse::Never) EXPECT_EQ(point_line, 0u);
+    if (use == LineUse::Always) {
+      EXPECT_EQ(point_line, st.frames);
+      EXPECT_GE(with_line_inliers, st.frames * 8 / 10);  // lines take part in most frames' poses
+      EXPECT_GT(st.map_lines, 0u);
+      EXPECT_GE(st.frames_tracked, st.frames * 97 / 100);
+    }
+    // Few corners on the plain walls: the score sends (nearly) every frame to Point-Line mode.
+    if (use == LineUse::Aware) EXPECT_GE(point_line, st.frames * 9 / 10);
+    const AteResult ate = computeAte(gt, system.cameraTrajectory());
+    std::printf("lowtex_walking 4 s, lines %s: %zu of %zu frames Point-Line, %zu tracked, ATE %.4f m\n", toString(use),
+                point_line, st.frames, st.frames_tracked, ate.stats.rmse);
+    // The first seconds, two people crossing close to the camera, are the hardest of the sequence (the 30 s
+    // benchmark in docs/lines.md gives the figures for the whole of it).
+    EXPECT_LT(ate.stats.rmse, 0.12);
+  }
+}

@@ -10,3 +10,7 @@ add_executable(bench_detector bench_detector.cpp)
 target_include_directories(bench_detector PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(bench_detector PRIVATE ilslam benchmark::benchmark)
 target_compile_definitions(bench_detector PRIVATE ILSLAM_SHARED_DIR="${ILSLAM_SHARED_DIR}")
+
+add_executable(bench_line_matching bench_line_matching.cpp)
+target_include_directories(bench_line_matching PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(bench_line_matching PRIVATE ilslam)

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <fstream>
+#include <sstream>
 
 #include "helpers/temp_dir.hpp"
 #include "io/association.hpp"
@@ -162,4 +163,58 @@ TEST(Cli, RunWritesResultsAndSkipsUnreadableFrames) {
             0)
       << out;
   EXPECT_NE(test::runCommand(cli() + " run --dataset " + (dir.path() / "nowhere").string(), out, true), 0);
+}
+
+TEST(Cli, RunWritesModesPicturesAndLineStatsAndCalibrateAwareWritesSettings) {
+  test::TempDir dir;
+  std::string out;
+  const auto seq = dir.path() / "seq";
+  ASSERT_EQ(test::runCommand(cli() + " sim --preset lowtex_walking --seconds 1.0 --out " + seq.string(), out), 0) << out;
+  const auto res = dir.path() / "res";
+  ASSERT_EQ(test::runCommand(cli() + " run --dataset " + seq.string() + " --out " + res.string() +
+                                 " --deterministic --lines always --save-frames 10 --detections " +
+                                 (seq / "detections.txt").string(),
+                             out, true),
+            0)
+      << out;
+  // modes.txt: a header, then `timestamp Q mode` for every frame.
+  std::ifstream modes(res / "modes.txt");
+  std::string line;
+  std::getline(modes, line);
+  EXPECT_EQ(line.rfind("#", 0), 0u) << line;
+  int n = 0;
+  while (std::getline(modes, line)) {
+    std::istringstream ss(line);
+    double t = 0, q = -1;
+    std::string mode, extra;
+    ASSERT_TRUE(static_cast<bool>(ss >> t >> q >> mode)) << line;
+    EXPECT_FALSE(ss >> extra) << line;
+    EXPECT_GT(t, 1e9);
+    EXPECT_GE(q, 0.0);
+    EXPECT_EQ(mode, "point_line");  // --lines always
+    ++n;
+  }
+  std::ifstream in(res / "stats.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(n, j["frames"].get<int>());
+  EXPECT_DOUBLE_EQ(j["lines"]["point_line_share"].get<double>(), 1.0);
+  EXPECT_EQ(j["lines"]["use"].get<std::string>(), "always");
+  EXPECT_GT(j["lines"]["extracted_per_point_line_frame"].get<double>(), 5.0);
+  EXPECT_GT(j["lines"]["map_lines"].get<int>(), 0);
+  int pictures = 0;
+  for (const auto& e : std::filesystem::directory_iterator(res / "frames")) pictures += e.path().extension() == ".png";
+  EXPECT_EQ(pictures, (n + 9) / 10);
+  // calibrate-aware on the same sequence: the minima, written as a lines: map that loads as settings.
+  const auto cal = dir.path() / "aware.yaml";
+  ASSERT_EQ(test::runCommand(cli() + " calibrate-aware --dataset " + seq.string() + " --detections " +
+                                 (seq / "detections.txt").string() + " --out " + cal.string(),
+                             out, true),
+            0)
+      << out;
+  std::ifstream cf(cal);
+  const std::string text((std::istreambuf_iterator<char>(cf)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("lines:\n  c_base: "), std::string::npos) << text;
+  EXPECT_NE(text.find("\n  threshold: "), std::string::npos) << text;
+  EXPECT_NE(test::runCommand(cli() + " run --dataset " + seq.string() + " --lines sometimes", out, true), 0);
+  EXPECT_NE(out.find("never"), std::string::npos) << out;
 }

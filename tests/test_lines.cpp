@@ -148,7 +148,7 @@ TEST(LineExtractor, FitsThe3DLineFromValidDepthOnly) {
   ex.attachDepth(l, depth);
   ASSERT_TRUE(l.has_3d);
   EXPECT_EQ(l.depth_samples, 5);
-  // The nearest depth of the 3 x 3 neighbourhood is taken: within a pixel's worth of the plane.
+  // The median depth of the 3 x 3 neighbourhood (a smooth surface): within a pixel's worth of the plane.
   EXPECT_NEAR(l.Pc_s.z(), planeDepth(100), 0.01);
   EXPECT_NEAR(l.Pc_e.z(), planeDepth(500), 0.01);
   const Eigen::Vector2d ps = s.camera.project(l.Pc_s), pe = s.camera.project(l.Pc_e);
@@ -444,5 +444,19 @@ TEST(LinesSystem, LowTextureWithPeopleTracksWithLinesAndNeverMode) {
     // The first seconds, two people crossing close to the camera, are the hardest of the sequence (the 30 s
     // benchmark in docs/lines.md gives the figures for the whole of it).
     EXPECT_LT(ate.stats.rmse, 0.12);
+  }
+}
+
+TEST(LineExtractor, StepEdgesComeOutWhereTheyAreAtFullAndHalfResolution) {
+  // A vertical step between columns 299 and 300: the edge is at x = 299.5 (pixel centres at integers).
+  cv::Mat img(480, 640, CV_8U, cv::Scalar(50));
+  img(cv::Rect(300, 0, 340, 480)).setTo(200);
+  for (bool half : {false, true}) {
+    LineSettings ls;
+    ls.half_resolution = half;
+    const auto lines = LineExtractor(ls, lineSensor().camera).extract(img);
+    ASSERT_FALSE(lines.empty());
+    EXPECT_NEAR(lines[0].s.x, 299.5, 0.06) << (half ? "half" : "full");
+    EXPECT_NEAR(lines[0].e.x, 299.5, 0.06) << (half ? "half" : "full");
   }
 }

@@ -56,7 +56,10 @@ std::vector<LineFeature> LineExtractor::extract(const cv::Mat& gray) const {
   const float fx = static_cast<float>(scale), off = static_cast<float>(0.5 * (scale - 1.0));
   for (const auto& [len, v] : kept) {
     LineFeature l;
-    const cv::Point2f a(v[0] * fx + off, v[1] * fx + off), b(v[2] * fx + off, v[3] * fx + off);
+    // LSD's coordinates sit 1/8 pixel low (measured on step edges at known positions, full and half size).
+    constexpr float kLsdOffset = 0.125f;
+    const cv::Point2f a((v[0] + kLsdOffset) * fx + off, (v[1] + kLsdOffset) * fx + off),
+        b((v[2] + kLsdOffset) * fx + off, (v[3] + kLsdOffset) * fx + off);
     for (int k = 0; k < LineFeature::kSamples; ++k) l.raw_samples[k] = a + (b - a) * (k / 4.0f);
     const int steps = std::max(2, static_cast<int>(len / 2));
     double sum = 0;
@@ -100,21 +103,28 @@ void LineExtractor::attachDepth(LineFeature& l, const cv::Mat& depth) const {
   l.has_3d = false;
   l.depth_samples = 0;
   if (depth.empty()) return;
-  // Lines are often depth edges: of the 3 x 3 neighbours take the nearest valid depth (the occluding side, which
-  // is the surface the image edge belongs to).
+  // Lines are often depth edges: where the 3 x 3 neighbourhood spans a depth step take its nearest valid depth (the
+  // occluding side, which is the surface the image edge belongs to); on a smooth surface the median (the nearest
+  // would pull lines on slanted walls towards the camera).
   std::vector<cv::Point2f> raw, und;
   std::vector<int> which;
   std::vector<double> z;
   for (int k = 0; k < LineFeature::kSamples; ++k) {
     const int x = cvRound(l.raw_samples[k].x), y = cvRound(l.raw_samples[k].y);
-    float best = 0;
+    float valid[9];
+    int n = 0;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         const int u = x + dx, v = y + dy;
         if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) continue;
         const float d = depth.at<float>(v, u);
-        if (d > 0 && std::isfinite(d) && (best == 0 || d < best)) best = d;
+        if (d > 0 && std::isfinite(d)) valid[n++] = d;
       }
+    float best = 0;
+    if (n > 0) {
+      std::sort(valid, valid + n);
+      best = valid[n - 1] - valid[0] > 0.03f * valid[0] ? valid[0] : valid[n / 2];
+    }
     if (best > 0) {
       raw.push_back(l.raw_samples[k]);
       which.push_back(k);

@@ -280,7 +280,17 @@ int Tracker::trackLocalMap(Frame& f) {
       LineProjection pr;
       if (!l->isBad() && projectLine(l->start(), l->end(), f.T_cw, *f.sensor, pr)) l->increaseVisible();
     }
-    matchLines(f, local_lines_, line_settings_.window_px);
+    // Lines from the last frame's depth only bridge frames until map lines exist: the final pose uses map lines
+    // where there are enough of them (each temporary line carries the last frame's pose error along).
+    std::vector<MapLinePtr> temporary(f.lines.size());
+    for (std::size_t i = 0; i < f.lines.size(); ++i)
+      if (f.line_matches[i] && f.line_matches[i]->observationCount() == 0) temporary[i] = std::move(f.line_matches[i]);
+    const int in_map = static_cast<int>(std::count_if(f.line_matches.begin(), f.line_matches.end(),
+                                                      [](const auto& m) { return m != nullptr; })) +
+                       matchLines(f, local_lines_, line_settings_.window_px);
+    if (in_map < 10)
+      for (std::size_t i = 0; i < f.lines.size(); ++i)
+        if (!f.line_matches[i] && temporary[i]) f.line_matches[i] = temporary[i];
   }
   optimizePose(f, line_optimisation_);
   int inliers = 0;

@@ -12,6 +12,7 @@
 #include "eval/ate.hpp"
 #include "feature/line_extractor.hpp"
 #include "feature/orb_extractor.hpp"
+#include "helpers/sensor.hpp"
 #include "helpers/temp_dir.hpp"
 #include "ilslam/system.hpp"
 #include "io/trajectory_io.hpp"
@@ -28,17 +29,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-SensorModel lineSensor() {
-  OrbExtractor orb;
-  SensorModel s;
-  s.camera = tumCameraPreset("fr3");
-  s.camera.distortion = {0, 0, 0, 0, 0};
-  s.bf = s.camera.fx * 0.08;
-  s.scales = orb.scales();
-  s.sigma2 = orb.sigma2();
-  s.inv_sigma2 = orb.invSigma2();
-  return s;
-}
+SensorModel lineSensor() { return test::fr3Sensor(); }
 
 // A grey image with dark bars: horizontal ones at the given rows, over a faint texture (for optical flow).
 cv::Mat barsImage(int shift_x = 0, int bar_shift_y = 0) {

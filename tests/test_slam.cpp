@@ -10,6 +10,7 @@
 
 #include "eval/ate.hpp"
 #include "feature/orb_extractor.hpp"
+#include "helpers/sensor.hpp"
 #include "helpers/temp_dir.hpp"
 #include "ilslam/system.hpp"
 #include "io/trajectory_io.hpp"
@@ -27,18 +28,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-SensorModel testSensor() {
-  OrbExtractor orb;
-  SensorModel s;
-  s.camera = tumCameraPreset("fr3");
-  s.bf = s.camera.fx * 0.08;
-  s.scales = orb.scales();
-  s.sigma2 = orb.sigma2();
-  s.inv_sigma2 = orb.invSigma2();
-  s.max_x = 640;
-  s.max_y = 480;
-  return s;
-}
+SensorModel testSensor() { return test::fr3Sensor(); }
 
 Eigen::Isometry3d somePose() {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

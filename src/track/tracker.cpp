@@ -88,6 +88,8 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
     f.reference = reference_;
   }
   records_.push_back(rec);
+  spdlog::debug("frame {} ({:.3f}) {}: {} keypoints, {} lines, {} inliers ({} lines){}", f.id, f.timestamp,
+                toString(f.mode), f.size(), f.lines.size(), r.inliers, r.line_inliers, r.keyframe ? ", keyframe" : "");
   r.state = state_;
   r.T_cw = f.T_cw;
   if (ok) last_ = std::move(frame);

@@ -23,7 +23,8 @@ for p in "${PRESETS[@]}"; do
       oracle) args=(--detections "$seq/detections.txt") ;;
       yolo) args=() ;;
     esac
-    "$BIN" run --dataset "$seq" --out "$seq/$mode" "${args[@]}" > "$seq/$mode.log" 2>&1
+    # Points only (--lines never): this benchmark measures the removal of dynamic points; lines: bench/lines.sh.
+    "$BIN" run --dataset "$seq" --out "$seq/$mode" --lines never "${args[@]}" > "$seq/$mode.log" 2>&1
     flat=$(tr -d '\n ' < "$seq/$mode/stats.json")
     frames=$(field "$flat" frames); tracked=$(field "$flat" frames_tracked); lost=$(field "$flat" lost_events)
     ate=$(echo "$flat" | sed -n 's/.*"ate":{"pairs":[0-9]*,"rmse":\([-0-9.e]*\),"std":\([-0-9.e]*\)}.*/\1 \2/p')

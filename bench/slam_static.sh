@@ -19,7 +19,7 @@ for p in "${PRESETS[@]}"; do
   seq="$DATA/${p}_${LEN}s"
   [ -f "$seq/meta.json" ] || "$BIN" sim --preset "$p" --seconds "$LEN" --out "$seq" > /dev/null
   # The SLAM core alone: no dynamic-object removal (there is nothing dynamic in these sequences).
-  "$BIN" run --dataset "$seq" --out "$seq/slam" --no-dynamic > "$seq/slam.log" 2>&1
+  "$BIN" run --dataset "$seq" --out "$seq/slam" --no-dynamic --lines never > "$seq/slam.log" 2>&1
   "$BIN" odometry --dataset "$seq" --out "$seq/odometry.txt" > "$seq/odometry.log" 2>&1
   s="$seq/slam/stats.json"
   flat=$(tr -d '\n ' < "$s")

@@ -251,6 +251,12 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   // Optical flow back to the previous frame, while the detector may still be running.
   FlowTracks flow;
   if (dyn.enabled && dyn.epipolar) flow = trackToPreviousFrame(prev_gray_, gray, raw);
+  // Lines do not depend on the detections: while the detector still works on this frame, extract them ahead when
+  // this frame will likely need them (lines always, or the last frame was Point-Line); unused if it turns out not to.
+  LineCandidates early;
+  const bool likely_point_line = settings_.line_use == LineUse::Always ||
+                                 (settings_.line_use == LineUse::Aware && last_mode_ == FeatureMode::PointLine);
+  if (sync_detection.valid() && likely_point_line) early = lineCandidates(gray);
   if (dyn.enabled) {
     if (!input.dynamic_mask.empty()) {
       mask = input.dynamic_mask;
@@ -299,7 +305,11 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   out.quality = computeFeatureQuality(kept_points, gray.size(), settings_.quality);
   out.mode = decideMode(settings_.line_use, out.quality.score, settings_.quality.threshold);
   std::vector<LineFeature> lines;
-  if (out.mode == FeatureMode::PointLine) lines = extractStaticLines(gray, depth, mask, epipolar, out);
+  if (out.mode == FeatureMode::PointLine) {
+    if (!early.ready) early = lineCandidates(gray);
+    lines = extractStaticLines(std::move(early), depth, mask, epipolar, out);
+  }
+  last_mode_ = out.mode;
   if (dyn.enabled) {
     prev_gray_ = gray;
     prev_mask_ = mask;
@@ -344,19 +354,30 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   return out;
 }
 
-std::vector<LineFeature> System::extractStaticLines(const cv::Mat& gray, const cv::Mat& depth, const cv::Mat& mask,
+System::LineCandidates System::lineCandidates(const cv::Mat& gray) const {
+  const auto t0 = std::chrono::steady_clock::now();
+  LineCandidates c;
+  c.lines = line_extractor_.extract(gray);
+  const DynamicSettings& dyn = settings_.dynamic;
+  if (dyn.enabled && dyn.epipolar && !prev_gray_.empty())
+    c.flow = trackToPreviousFrame(prev_gray_, gray, lineSamplePoints(c.lines));
+  c.ms = msSince(t0);
+  c.ready = true;
+  return c;
+}
+
+std::vector<LineFeature> System::extractStaticLines(LineCandidates candidates, const cv::Mat& depth, const cv::Mat& mask,
                                                     const EpipolarResult& epipolar, TrackOutput& out) {
   const auto t0 = std::chrono::steady_clock::now();
   const DynamicSettings& dyn = settings_.dynamic;
-  std::vector<LineFeature> all = line_extractor_.extract(gray);
+  std::vector<LineFeature>& all = candidates.lines;
   std::vector<LineRemoval> removal(all.size(), LineRemoval::Kept);
   if (dyn.enabled) {
     for (std::size_t i = 0; i < all.size(); ++i)
       if (samplesInMask(all[i], mask) >= settings_.line_epipolar.min_samples) removal[i] = LineRemoval::Region;
-    if (dyn.epipolar && !prev_gray_.empty()) {
-      const FlowTracks flow = trackToPreviousFrame(prev_gray_, gray, lineSamplePoints(all));
-      out.lines_removed_by_epipolar = epipolarCheckLines(all, flow, epipolar, dyn, settings_.line_epipolar, removal);
-    }
+    if (!candidates.flow.empty())
+      out.lines_removed_by_epipolar =
+          epipolarCheckLines(all, candidates.flow, epipolar, dyn, settings_.line_epipolar, removal);
   }
   std::vector<LineFeature> kept;
   for (std::size_t i = 0; i < all.size(); ++i) {
@@ -371,7 +392,7 @@ std::vector<LineFeature> System::extractStaticLines(const cv::Mat& gray, const c
     kept.push_back(all[i]);
   }
   out.lines_extracted = static_cast<int>(all.size());
-  out.lines_ms = msSince(t0);
+  out.lines_ms = candidates.ms + msSince(t0);
   return kept;
 }
 

@@ -118,8 +118,17 @@ class System {
 
  private:
   Eigen::Isometry3d keyFramePose(const KeyFrame* kf) const;  // T_cw, also for culled keyframes
-  // LSD lines of a Point-Line frame without those on moving objects (regions, then the epipolar check), with depth.
-  std::vector<LineFeature> extractStaticLines(const cv::Mat& gray, const cv::Mat& depth, const cv::Mat& mask,
+  // LSD lines of a frame with their samples' flow into the previous frame (before dynamic removal).
+  struct LineCandidates {
+    std::vector<LineFeature> lines;
+    FlowTracks flow;
+    double ms = 0;
+    bool ready = false;
+  };
+  LineCandidates lineCandidates(const cv::Mat& gray) const;
+  // The candidates of a Point-Line frame without those on moving objects (regions, then the epipolar check), with
+  // depth.
+  std::vector<LineFeature> extractStaticLines(LineCandidates candidates, const cv::Mat& depth, const cv::Mat& mask,
                                               const EpipolarResult& epipolar, TrackOutput& out);
 
   SystemSettings settings_;
@@ -135,6 +144,7 @@ class System {
   std::future<std::pair<std::vector<Detection>, double>> pending_;  // asynchronous detection in flight
   std::vector<Detection> latest_detections_;
   cv::Mat prev_gray_, prev_mask_;
+  FeatureMode last_mode_ = FeatureMode::Point;
 };
 
 }  // namespace ilslam

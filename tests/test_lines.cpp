@@ -451,3 +451,42 @@ TEST(LineExtractor, StepEdgesComeOutWhereTheyAreAtFullAndHalfResolution) {
     EXPECT_NEAR(lines[0].e.x, 299.5, 0.06) << (half ? "half" : "full");
   }
 }
+
+TEST(LinesSystem, LinesExtractedAheadOfTheDetectorGiveTheSameResult) {
+  // With a detector, a frame that will likely need lines extracts them while the detector runs; feeding the same
+  // detections from outside takes the other path (lines after the decision). Both must give the same trajectory.
+  const auto shared = test::sharedDir();
+  if (shared.empty()) GTEST_SKIP() << "../shared not found";
+  const fs::path model = shared / "models" / "yolov8n_deq_fp32_320.onnx";
+  if (!fs::exists(model)) GTEST_SKIP() << model;
+  test::TempDir dir;
+  sim::SimOptions o;
+  sim::applyPreset("walking_xyz", o);
+  o.seconds = 1.0;
+  o.person_images.clear();  // articulated people only: no segmentation model needed to render
+  sim::renderSequence(o, dir.path());
+  const auto ds = TumDataset::open(dir.path());
+  auto run = [&](bool with_detector, std::vector<std::vector<Detection>>& dets) {
+    SystemSettings s;
+    s.deterministic = true;
+    s.line_use = LineUse::Always;
+    s.collect_removal_details = true;
+    if (with_detector) s.detector.model = model;
+    System system(s);
+    for (std::size_t i = 0; i < ds.size(); ++i) {
+      const RgbdFrame f = ds.load(i);
+      FrameInput in;
+      if (!with_detector) in.detections = &dets[i];
+      const TrackOutput out = system.track(f.rgb, f.depth, f.timestamp, in);
+      if (with_detector) dets.push_back(out.detections);
+      EXPECT_GT(out.lines_extracted, 0);
+    }
+    system.shutdown();
+    return system.cameraTrajectory();
+  };
+  std::vector<std::vector<Detection>> dets;
+  const Trajectory early = run(true, dets), late = run(false, dets);
+  ASSERT_EQ(early.size(), late.size());
+  for (std::size_t i = 0; i < early.size(); ++i)
+    EXPECT_EQ(early[i].translation, late[i].translation) << i;
+}

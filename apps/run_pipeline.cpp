@@ -56,8 +56,7 @@ void writeModes(const fs::path& p, const std::vector<FrameModeRecord>& modes) {
 void addLineRemovalQuality(const TrackOutput& out, const cv::Mat& gt_mask, LineRemovalQuality& q) {
   for (std::size_t k = 0; k < out.line_segments.size(); ++k) {
     LineFeature l;
-    const auto& [a, b] = out.line_segments[k];
-    for (int s = 0; s < LineFeature::kSamples; ++s) l.raw_samples[s] = a + (b - a) * (s / 4.0f);
+    l.raw_samples = segmentSamples(out.line_segments[k].first, out.line_segments[k].second);
     const bool dynamic = samplesInMask(l, gt_mask) >= 3;
     const uint8_t status = out.line_status[k];  // LineRemoval, or 3: kept and matched
     const bool by_epipolar = status == static_cast<uint8_t>(LineRemoval::Epipolar);
@@ -205,7 +204,7 @@ RunSummary runDataset(const RunOptions& o) {
     if (have_masks && !out.raw_points.empty()) {
       const cv::Mat m = cv::imread((masks_dir / ds.record(i).rgb.filename()).string(), cv::IMREAD_UNCHANGED);
       if (!m.empty()) addLineRemovalQuality(out, m, line_quality);
-      if (!m.empty())
+      if (!m.empty())  // points
         for (std::size_t k = 0; k < out.raw_points.size(); ++k) {
           const int x = std::clamp(cvRound(out.raw_points[k].x), 0, m.cols - 1),
                     y = std::clamp(cvRound(out.raw_points[k].y), 0, m.rows - 1);

@@ -54,16 +54,31 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
   } catch (const YAML::Exception& e) {
     throw InputError(file, e.mark.line + 1, "invalid YAML: " + e.msg);
   }
-  auto get = [&](const char* section, const char* key, auto& value) {
-    // A default-constructed YAML::Node is a defined null, not "absent": test the section and the key apart.
+  // A default-constructed YAML::Node is a defined null, not "absent": test the section and the key apart.
+  auto lookup = [&](const char* section, const char* key) {
     const YAML::Node& croot = root;
-    if (!croot[section]) return;
+    if (!croot[section]) return YAML::Node();
     const YAML::Node n = croot[section][key];
-    if (!n || n.IsNull()) return;
+    return !n || n.IsNull() ? YAML::Node() : n;
+  };
+  auto get = [&](const char* section, const char* key, auto& value) {
+    const YAML::Node n = lookup(section, key);
+    if (n.IsNull()) return;
     try {
       value = n.as<std::decay_t<decltype(value)>>();
     } catch (const YAML::Exception&) {
       throw InputError(file, n.Mark().line + 1, fmt::format("key '{}.{}' has a wrong type", section, key));
+    }
+  };
+  // A value named by a word: `parse` throws std::invalid_argument saying what it accepts.
+  auto getParsed = [&](const char* section, const char* key, auto parse, auto& value) {
+    std::string word;
+    get(section, key, word);
+    if (word.empty()) return;
+    try {
+      value = parse(word);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(file, lookup(section, key).Mark().line + 1, e.what());
     }
   };
   get("orb", "features", s.orb.features);
@@ -102,15 +117,7 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
   get("detector", "nms_iou", s.detector.nms_iou);
   get("detector", "asynchronous", s.detector.asynchronous);
   get("detector", "async_margin_px", s.detector.async_margin_px);
-  std::string line_use, residual;
-  get("lines", "use", line_use);
-  if (!line_use.empty()) {
-    try {
-      s.line_use = parseLineUse(line_use);
-    } catch (const std::invalid_argument& e) {
-      throw InputError(file, root["lines"]["use"].Mark().line + 1, e.what());
-    }
-  }
+  getParsed("lines", "use", parseLineUse, s.line_use);
   get("lines", "c_base", s.quality.c_base);
   get("lines", "threshold", s.quality.threshold);
   get("lines", "sub_grid", s.quality.sub_grid);
@@ -124,14 +131,7 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
   get("lines", "weight_angle", s.lines.weight_angle);
   get("lines", "weight_response", s.lines.weight_response);
   get("lines", "sigma_px", s.line_optimisation.sigma_px);
-  get("lines", "residual", residual);
-  if (!residual.empty()) {
-    try {
-      s.line_optimisation.kind = parseLineResidualKind(residual);
-    } catch (const std::invalid_argument& e) {
-      throw InputError(file, root["lines"]["residual"].Mark().line + 1, e.what());
-    }
-  }
+  getParsed("lines", "residual", parseLineResidualKind, s.line_optimisation.kind);
   if (s.quality.c_base <= 0 || s.quality.sub_grid < 1 || s.lines.min_length_px < 0 || s.line_optimisation.sigma_px <= 0)
     throw InputError(file, 0, "lines: c_base and sigma_px must be > 0, sub_grid >= 1, min_length_px >= 0");
   // ORB-SLAM keys users already have.

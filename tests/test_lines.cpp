@@ -130,7 +130,7 @@ TEST(LineExtractor, FitsThe3DLineFromValidDepthOnly) {
   LineFeature l;
   l.s = cv::Point2f(100, 200);
   l.e = cv::Point2f(500, 260);
-  for (int k = 0; k < 5; ++k) l.raw_samples[k] = l.s + (l.e - l.s) * (k / 4.0f);
+  l.raw_samples = segmentSamples(l.s, l.e);
   // A plane tilted in depth, z = 1.5 + 0.3 x: along the ray of pixel u, z = 1.5 / (1 - 0.3 (u - cx) / fx).
   auto planeDepth = [&](double u) { return 1.5 / (1.0 - 0.3 * (u - s.camera.cx) / s.camera.fx); };
   cv::Mat depth(480, 640, CV_32F);
@@ -179,7 +179,7 @@ TEST(LineDynamicRemoval, EpipolarCheckRemovesAMovingLineAndKeepsStaticOnesWithOt
   DynamicSettings dyn;
   auto lineAt = [](float x0, float x1, float y) {
     LineFeature l;
-    for (int k = 0; k < 5; ++k) l.raw_samples[k] = cv::Point2f(x0 + (x1 - x0) * k / 4.0f, y);
+    l.raw_samples = segmentSamples(cv::Point2f(x0, y), cv::Point2f(x1, y));
     return l;
   };
   // Static line: its samples move along the epipolar lines (any amount: parallax or the flow sliding along the

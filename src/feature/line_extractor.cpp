@@ -24,6 +24,13 @@ double lineDescriptorDistance(float la, float aa, float ra, float lb, float ab, 
   return s.weight_length * dl + s.weight_angle * da / max_angle + s.weight_response * dr;
 }
 
+std::array<cv::Point2f, LineFeature::kSamples> segmentSamples(const cv::Point2f& a, const cv::Point2f& b) {
+  std::array<cv::Point2f, LineFeature::kSamples> out;
+  for (int k = 0; k < LineFeature::kSamples; ++k)
+    out[k] = a + (b - a) * (static_cast<float>(k) / (LineFeature::kSamples - 1));
+  return out;
+}
+
 LineExtractor::LineExtractor(const LineSettings& settings, const PinholeCamera& camera)
     : settings_(settings), camera_(camera) {}
 
@@ -60,7 +67,7 @@ std::vector<LineFeature> LineExtractor::extract(const cv::Mat& gray) const {
     constexpr float kLsdOffset = 0.125f;
     const cv::Point2f a((v[0] + kLsdOffset) * fx + off, (v[1] + kLsdOffset) * fx + off),
         b((v[2] + kLsdOffset) * fx + off, (v[3] + kLsdOffset) * fx + off);
-    for (int k = 0; k < LineFeature::kSamples; ++k) l.raw_samples[k] = a + (b - a) * (k / 4.0f);
+    l.raw_samples = segmentSamples(a, b);
     const int steps = std::max(2, static_cast<int>(len / 2));
     double sum = 0;
     int n = 0;
@@ -122,7 +129,8 @@ void LineExtractor::attachDepth(LineFeature& l, const cv::Mat& depth) const {
       }
     float best = 0;
     if (n > 0) {
-      std::sort(valid, valid + n);
+      for (int i = 1; i < n; ++i)  // at most 9 values: insertion sort
+        for (int j = i; j > 0 && valid[j] < valid[j - 1]; --j) std::swap(valid[j], valid[j - 1]);
       best = valid[n - 1] - valid[0] > 0.03f * valid[0] ? valid[0] : valid[n / 2];
     }
     if (best > 0) {
@@ -142,7 +150,7 @@ void LineExtractor::attachDepth(LineFeature& l, const cv::Mat& depth) const {
   // Fit: the pair of samples farthest apart in index that every other sample agrees with best (few samples,
   // so all pairs are tried); at least two inliers, spanning at least half the segment.
   int best_inliers = 0, best_span = 0;
-  Eigen::Vector3d best_a, best_b;
+  Eigen::Vector3d best_a = Eigen::Vector3d::Zero(), best_b = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < P.size(); ++i)
     for (std::size_t j = i + 1; j < P.size(); ++j) {
       const Eigen::Vector3d dir = (P[j] - P[i]).normalized();

@@ -37,6 +37,9 @@ struct LineFeature {
   int depth_samples = 0;             // samples with valid depth
 };
 
+// The five samples S, Q1, M, Q2, E of the segment a -> b.
+std::array<cv::Point2f, LineFeature::kSamples> segmentSamples(const cv::Point2f& a, const cv::Point2f& b);
+
 // Normalised descriptor distance (>= 0; infinite when the angle differs more than allowed).
 double lineDescriptorDistance(float length_a, float angle_a, float response_a, float length_b, float angle_b,
                               float response_b, const LineSettings& s);

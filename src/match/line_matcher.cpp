@@ -2,7 +2,7 @@
 
 #include <cmath>
 #include <limits>
-#include <map>
+#include <set>
 
 namespace ilslam {
 
@@ -85,12 +85,15 @@ int matchLinesByProjection(Frame& f, const std::vector<MapLinePtr>& candidates, 
   std::vector<char> taken(f.lines.size(), 0);
   for (std::size_t i = 0; i < f.lines.size(); ++i) taken[i] = f.line_matches[i] != nullptr;
   // Map lines already matched are not candidates again.
+  const std::set<MapLine*> used = [&] {
+    std::set<MapLine*> u;
+    for (const auto& m : f.line_matches)
+      if (m) u.insert(m.get());
+    return u;
+  }();
   std::vector<MapLinePtr> free;
-  for (const auto& c : candidates) {
-    bool used = false;
-    for (const auto& m : f.line_matches) used = used || m == c;
-    if (!used) free.push_back(c);
-  }
+  for (const auto& c : candidates)
+    if (!used.count(c.get())) free.push_back(c);
   const auto match = matchLinesByProjection(f.lines, taken, f.T_cw, *f.sensor, free, ls, window_px);
   int n = 0;
   for (std::size_t i = 0; i < match.size(); ++i)

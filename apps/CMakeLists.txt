@@ -8,6 +8,7 @@ add_executable(ilslam_cli
   run_pipeline.cpp
   frame_picture.cpp
   cmd_calibrate.cpp
+  cmd_detect.cpp
   progress.cpp
   shared_paths.cpp
 )

@@ -11,5 +11,6 @@ void addRunCommand(CLI::App& app);
 void addDemoCommand(CLI::App& app);
 void addOdometryCommand(CLI::App& app);
 void addCalibrateAwareCommand(CLI::App& app);
+void addDetectCommand(CLI::App& app);
 
 }  // namespace ilslam::cli

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   ilslam::cli::addDemoCommand(app);
   ilslam::cli::addOdometryCommand(app);
   ilslam::cli::addCalibrateAwareCommand(app);
+  ilslam::cli::addDetectCommand(app);
 
   try {
     app.parse(argc, argv);

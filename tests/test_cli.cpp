@@ -218,3 +218,43 @@ TEST(Cli, RunWritesModesPicturesAndLineStatsAndCalibrateAwareWritesSettings) {
   EXPECT_NE(test::runCommand(cli() + " run --dataset " + seq.string() + " --lines sometimes", out, true), 0);
   EXPECT_NE(out.find("never"), std::string::npos) << out;
 }
+
+TEST(Cli, DetectWritesDetectionsThatRunReadsAndReportsFoundReferenceObjects) {
+  const auto shared = test::sharedDir();
+  if (shared.empty()) GTEST_SKIP() << "../shared not found";
+  test::TempDir dir;
+  std::string out;
+  const auto seq = dir.path() / "seq";
+  // Photo billboards only: people the real detector recognises.
+  ASSERT_EQ(test::runCommand(cli() + " sim --preset walking_static --people billboard --seconds 0.5 --out " +
+                                 seq.string(),
+                             out),
+            0)
+      << out;
+  const auto dets = dir.path() / "yolo.txt";
+  ASSERT_EQ(test::runCommand(cli() + " detect --dataset " + seq.string() + " --out " + dets.string() + " --reference " +
+                                 (seq / "detections.txt").string(),
+                             out, true),
+            0)
+      << out;
+  const auto at = out.find("reference objects found (IoU >= 0.5): ");
+  ASSERT_NE(at, std::string::npos) << out;
+  int found = 0, total = 0;
+  ASSERT_EQ(std::sscanf(out.c_str() + at, "reference objects found (IoU >= 0.5): %d of %d", &found, &total), 2) << out;
+  EXPECT_GT(total, 0);
+  EXPECT_GE(found, total / 2) << out;
+  EXPECT_FALSE(std::filesystem::exists(dets.string() + ".part"));
+  // The file is what `run --detections` reads.
+  ASSERT_EQ(test::runCommand(cli() + " run --dataset " + seq.string() + " --out " + (dir.path() / "res").string() +
+                                 " --lines never --detections " + dets.string(),
+                             out, true),
+            0)
+      << out;
+  // A model that is not there: an error naming it, nothing written.
+  EXPECT_EQ(test::runCommand(cli() + " detect --dataset " + seq.string() + " --out " + (dir.path() / "x.txt").string() +
+                                 " --model " + (dir.path() / "none.onnx").string(),
+                             out, true),
+            1);
+  EXPECT_NE(out.find("none.onnx"), std::string::npos) << out;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "x.txt"));
+}

@@ -25,6 +25,8 @@ SensorModel makeSensor(const SystemSettings& s, const OrbExtractor& orb) {
   m.camera = s.camera;
   m.bf = s.camera.fx * s.virtual_baseline_m;
   m.depth_threshold = s.depth_threshold_m;
+  m.disparity_sigma_px = s.disparity_sigma_px;
+  m.depth_relative_error = s.depth_relative_error;
   m.scales = orb.scales();
   m.sigma2 = orb.sigma2();
   m.inv_sigma2 = orb.invSigma2();
@@ -93,6 +95,8 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
   get("mapping", "triangulation_neighbours", s.mapping.triangulation_neighbours);
   get("mapping", "redundancy", s.mapping.redundancy);
   get("rgbd", "virtual_baseline_m", s.virtual_baseline_m);
+  get("rgbd", "disparity_sigma_px", s.disparity_sigma_px);
+  get("rgbd", "depth_relative_error", s.depth_relative_error);
   get("rgbd", "depth_threshold_m", s.depth_threshold_m);
   get("dynamic", "enabled", s.dynamic.enabled);
   get("dynamic", "min_score", s.dynamic.min_score);
@@ -167,11 +171,11 @@ std::string SystemSettings::toYaml() const {
                      "  fast_min_threshold: {}\ntracking:\n  max_frames_between_keyframes: {}\n"
                      "  min_local_map_inliers: {}\n  local_map_radius: {}\nmapping:\n  ba_window: {}\n"
                      "  triangulation_neighbours: {}\n  redundancy: {}\nrgbd:\n  virtual_baseline_m: {}\n"
-                     "  depth_threshold_m: {}\ndeterministic: {}\n",
+                     "  depth_threshold_m: {}\n  disparity_sigma_px: {}\n  depth_relative_error: {}\ndeterministic: {}\n",
                      orb.features, orb.scale_factor, orb.levels, orb.fast_threshold, orb.fast_min_threshold,
                      tracking.max_frames_between_keyframes, tracking.min_local_map_inliers, tracking.local_map_radius,
                      mapping.ba_window, mapping.triangulation_neighbours, mapping.redundancy, virtual_baseline_m,
-                     depth_threshold_m, deterministic);
+                     depth_threshold_m, disparity_sigma_px, depth_relative_error, deterministic);
 }
 
 System::System(const SystemSettings& settings)

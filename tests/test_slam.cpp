@@ -143,6 +143,40 @@ TEST(PoseOptimizer, RecoversAKnownPoseWithThirtyPercentOutliers) {
   EXPECT_GE(flagged, 85);  // nearly every planted outlier found
 }
 
+// A plain wall seen head-on is the weak case of pose estimation: sideways translation and yaw move its image
+// almost alike. The depth residual in disparity with the sensor's sigma tells them apart (the wall's depth changes
+// with yaw); ORB-SLAM's u_right residual at the keypoint's sigma barely does.
+TEST(PoseOptimizer, DisparityDepthResidualResolvesTranslationVersusYawOnAWall) {
+  SensorModel s = testSensor();
+  const Eigen::Isometry3d T_true = Eigen::Isometry3d::Identity();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ux(-1.8, 1.8), uy(-1.3, 1.3);
+  std::normal_distribution<double> pixel(0, 1.0), disparity(0, 0.07);
+  std::vector<cv::KeyPoint> keys;
+  std::vector<float> depth;
+  std::vector<Eigen::Vector3d> world;
+  while (keys.size() < 300) {
+    const Eigen::Vector3d pc(ux(rng), uy(rng), 3.3);
+    const Eigen::Vector2d uv = s.camera.project(pc);
+    if (!s.inImage(uv.x(), uv.y())) continue;
+    keys.emplace_back(static_cast<float>(uv.x() + pixel(rng)), static_cast<float>(uv.y() + pixel(rng)), 31.f);
+    depth.push_back(static_cast<float>(s.bf / (s.bf / pc.z() + disparity(rng))));
+    world.push_back(pc);
+  }
+  auto error = [&](double disparity_sigma) {
+    s.disparity_sigma_px = disparity_sigma;
+    Frame f(0, 0.0, keys, cv::Mat::zeros(static_cast<int>(keys.size()), 32, CV_8U), depth, &s);
+    for (std::size_t i = 0; i < keys.size(); ++i) f.points[i] = std::make_shared<MapPoint>(i, world[i], nullptr);
+    f.T_cw = T_true;
+    f.T_cw.translation() += Eigen::Vector3d(0.03, 0, 0);
+    optimizePose(f);
+    return (f.T_cw.translation() - T_true.translation()).norm();
+  };
+  const double orb_slam = error(0.0), disparity_residual = error(0.1);
+  EXPECT_LT(disparity_residual, 0.002);
+  EXPECT_LT(disparity_residual, 0.5 * orb_slam) << "ORB-SLAM residual " << orb_slam;
+}
+
 TEST(OrbExtractor, ExtractsAboutTheRequestedNumberSpreadOverImageAndLevels) {
   const auto ds = TumDataset::open(staticSequence());
   const RgbdFrame f = ds.load(10);

@@ -40,6 +40,11 @@ struct SystemSettings {
   TrackingSettings tracking;
   MappingSettings mapping;
   double virtual_baseline_m = 0.08;  // bf = fx * this (ORB-SLAM's TUM settings use bf = 40 at fx = 517)
+  // The depth residual: disparity bf / z with sigma sqrt(disparity_sigma_px^2 + (depth_relative_error bf / z)^2)
+  // (0: ORB-SLAM's u_right residual at the keypoint's sigma). Kinect v1 disparity noise is ~0.07 px at bf = 40;
+  // 0.1 px and 0.5 % leave room for registration and calibration errors of real sensors. Measured in docs/slam.md.
+  double disparity_sigma_px = 0.1;
+  double depth_relative_error = 0.005;
   double depth_threshold_m = 3.0;    // points farther than this are not created from depth
   bool deterministic = false;        // local mapping inline after each frame: the same input gives the same output
   DynamicSettings dynamic;           // removal of keypoints on moving objects (enabled = false: ORB-SLAM3-like)

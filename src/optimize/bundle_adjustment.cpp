@@ -67,7 +67,7 @@ BundleResult runBundleAdjustment(const BundleProblem& bp, Map& map, const std::a
   BundleResult result;
   if (bp.free_keyframes.empty() || bp.points.empty()) return result;
   const SensorModel& s = *bp.free_keyframes.front()->sensor;
-  const Intrinsics k{s.camera.fx, s.camera.fy, s.camera.cx, s.camera.cy, s.bf};
+  const Intrinsics k = intrinsicsOf(s);
 
   std::map<KeyFrame*, std::array<double, 6>> poses;
   for (KeyFrame* kf : bp.free_keyframes) poseToParameters(kf->pose(), poses[kf].data());

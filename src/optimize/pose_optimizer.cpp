@@ -10,7 +10,7 @@ namespace ilslam {
 
 int optimizePose(Frame& f, const LineOptimisation& lo) {
   const SensorModel& s = *f.sensor;
-  const Intrinsics k{s.camera.fx, s.camera.fy, s.camera.cx, s.camera.cy, s.bf};
+  const Intrinsics k = intrinsicsOf(s);
   struct Obs {
     std::size_t index;
     Eigen::Vector3d point, uvr;

@@ -24,9 +24,11 @@ double reprojectionChi2(const Eigen::Isometry3d& T_cw, const Eigen::Vector3d& po
   const Eigen::Vector3d pc = T_cw * point;
   if (pc.z() <= 0) return 1e9;
   const double u = k.fx * pc.x() / pc.z() + k.cx, v = k.fy * pc.y() / pc.z() + k.cy, ur = u - k.bf / pc.z();
-  double e2 = (u - obs[0]) * (u - obs[0]) + (v - obs[1]) * (v - obs[1]);
-  if (dims == 3) e2 += (ur - obs[2]) * (ur - obs[2]);
-  return e2 * inv_sigma2;
+  const double e2 = ((u - obs[0]) * (u - obs[0]) + (v - obs[1]) * (v - obs[1])) * inv_sigma2;
+  if (dims != 3) return e2;
+  const double uvr[3] = {u, v, ur};
+  const double d = depthResidual(uvr, obs, std::sqrt(inv_sigma2), k);
+  return e2 + d * d;
 }
 
 }  // namespace ilslam

@@ -1,18 +1,38 @@
 #pragma once
 // Reprojection residuals of a map point in a camera, as ORB-SLAM's RGB-D edges: (u, v) for a keypoint without
-// depth, (u, v, u_right) with depth, where u_right = u - bf / z is the virtual right-image coordinate. Residuals
-// are whitened by 1 / sigma of the keypoint's pyramid level. The camera pose is T_cw as 6 numbers: angle-axis
+// depth, (u, v, u_right) with depth, where u_right = u - bf / z is the virtual right-image coordinate. (u, v) are
+// whitened by 1 / sigma of the keypoint's pyramid level. The depth term is, by default, the disparity bf / z alone
+// whitened by its own sigma (a depth sensor's noise is about constant in disparity and does not depend on the
+// keypoint's level; a relative depth error adds to it at close range); with disparity_sigma0 = 0 it is ORB-SLAM's u_right error at the level's sigma, which counts the u error
+// twice and, at 3 m, weights depth as if it were 15 times noisier than a Kinect's. The camera pose is T_cw as 6 numbers: angle-axis
 // rotation then translation.
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
 #include <Eigen/Geometry>
 
+#include "map/camera_model.hpp"
+
 namespace ilslam {
 
 struct Intrinsics {
   double fx, fy, cx, cy, bf;
+  // Sigma of the disparity bf / z: sqrt(sigma0^2 + (relative * bf / z)^2) pixels, sensor noise plus a relative
+  // depth error (calibration, registration); sigma0 = 0: ORB-SLAM's u_right residual.
+  double disparity_sigma0 = 0, disparity_relative = 0;
 };
+
+inline Intrinsics intrinsicsOf(const SensorModel& s) {
+  return {s.camera.fx, s.camera.fy, s.camera.cx, s.camera.cy, s.bf, s.disparity_sigma_px, s.depth_relative_error};
+}
+
+// The third (depth) residual from predicted and observed (u, v, u_right).
+template <typename T>
+T depthResidual(const T* uvr, const Eigen::Vector3d& obs, double inv_sigma, const Intrinsics& k) {
+  if (k.disparity_sigma0 <= 0) return (uvr[2] - T(obs[2])) * T(inv_sigma);
+  const double observed = obs[0] - obs[2], relative = k.disparity_relative * observed;
+  return ((uvr[0] - uvr[2]) - T(observed)) * T(1.0 / std::sqrt(k.disparity_sigma0 * k.disparity_sigma0 + relative * relative));
+}
 
 // T_cw as angle-axis + translation, and back.
 void poseToParameters(const Eigen::Isometry3d& T_cw, double* params);
@@ -40,7 +60,8 @@ struct ReprojectionResidual {
   bool operator()(const T* pose, const T* point, T* r) const {
     T uvr[3];
     projectPoint(pose, point, k, uvr);
-    for (int i = 0; i < Dims; ++i) r[i] = (uvr[i] - T(obs[i])) * T(inv_sigma);
+    for (int i = 0; i < 2; ++i) r[i] = (uvr[i] - T(obs[i])) * T(inv_sigma);
+    if (Dims == 3) r[2] = depthResidual(uvr, obs, inv_sigma, k);
     return true;
   }
   static ceres::CostFunction* create(const Eigen::Vector3d& obs, double inv_sigma, const Intrinsics& k) {
@@ -62,7 +83,8 @@ struct PoseOnlyResidual {
     const T p[3] = {T(point[0]), T(point[1]), T(point[2])};
     T uvr[3];
     projectPoint(pose, p, k, uvr);
-    for (int i = 0; i < Dims; ++i) r[i] = (uvr[i] - T(obs[i])) * T(inv_sigma);
+    for (int i = 0; i < 2; ++i) r[i] = (uvr[i] - T(obs[i])) * T(inv_sigma);
+    if (Dims == 3) r[2] = depthResidual(uvr, obs, inv_sigma, k);
     return true;
   }
   static ceres::CostFunction* create(const Eigen::Vector3d& point, const Eigen::Vector3d& obs, double inv_sigma,

@@ -20,6 +20,7 @@ add_library(ilslam STATIC
   dynamic/onnxruntime_backend.cpp
   dynamic/detections_file.cpp
   dynamic/dynamic_filter.cpp
+  dynamic/detection_memory.cpp
   sim/random.cpp
   sim/texture.cpp
   sim/scene.cpp

@@ -101,6 +101,8 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
   get("dynamic", "enabled", s.dynamic.enabled);
   get("dynamic", "min_score", s.dynamic.min_score);
   get("dynamic", "use_masks", s.dynamic.use_masks);
+  get("dynamic", "hold_frames", s.dynamic.hold_frames);
+  get("dynamic", "hold_grow_px", s.dynamic.hold_grow_px);
   get("dynamic", "epipolar", s.dynamic.epipolar);
   get("dynamic", "epipolar_threshold_px", s.dynamic.epipolar_threshold_px);
   if (root["dynamic"] && root["dynamic"]["classes"]) {
@@ -153,10 +155,12 @@ std::string SystemSettings::toYaml() const {
   std::string classes;
   for (const auto& c : dynamic.classes) classes += (classes.empty() ? "" : ", ") + ("\"" + c + "\"");
   const std::string dyn = fmt::format(
-      "dynamic:\n  enabled: {}\n  classes: [{}]\n  min_score: {}\n  use_masks: {}\n  epipolar: {}\n"
+      "dynamic:\n  enabled: {}\n  classes: [{}]\n  min_score: {}\n  use_masks: {}\n  hold_frames: {}\n  hold_grow_px: {}\n"
+      "  epipolar: {}\n"
       "  epipolar_threshold_px: {}\ndetector:\n  model: \"{}\"\n  backend: {}\n  input_size: {}\n  confidence: {}\n"
       "  nms_iou: {}\n  asynchronous: {}\n  async_margin_px: {}\n",
-      dynamic.enabled, classes, dynamic.min_score, dynamic.use_masks, dynamic.epipolar, dynamic.epipolar_threshold_px,
+      dynamic.enabled, classes, dynamic.min_score, dynamic.use_masks, dynamic.hold_frames, dynamic.hold_grow_px,
+      dynamic.epipolar, dynamic.epipolar_threshold_px,
       detector.model.string(), detector.backend, detector.input_size, detector.confidence, detector.nms_iou,
       detector.asynchronous, detector.async_margin_px);
   const std::string lin = fmt::format(
@@ -277,6 +281,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
         dets = latest_detections_;  // an earlier frame's: people have moved since, grow the boxes
         region.box_margin_px += settings_.detector.async_margin_px;
       }
+      dets = detection_memory_.update(dets, flow, raw, dyn);
       mask = dynamicRegionMask(dets, bgr.size(), region);
     }
     auto removeInRegions = [&] {

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "dynamic/detection_memory.hpp"
 #include "dynamic/detections_file.hpp"
 #include "dynamic/dynamic_filter.hpp"
 #include "eval/ate.hpp"
@@ -201,4 +202,49 @@ TEST(DynamicSystem, MissingDetectorModelFailsAtStartUp) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/yolo.onnx: detector model not found"), std::string::npos);
   }
+}
+
+TEST(DetectionMemory, HoldsAMissedPersonForAFewFramesMovingWithTheFlow) {
+  DynamicSettings s;
+  s.hold_frames = 3;
+  s.hold_grow_px = 2.0;
+  auto person = [](float x) {
+    Detection d;
+    d.class_name = "person";
+    d.class_id = 0;
+    d.score = 0.8f;
+    d.box = cv::Rect2f(x, 100, 60, 150);
+    return d;
+  };
+  Detection chair = person(400);
+  chair.class_name = "chair";
+  // Keypoints inside the person's box moving 5 px right between frames; one outside standing still.
+  std::vector<cv::KeyPoint> kps;
+  FlowTracks flow;
+  for (int k = 0; k < 6; ++k) {
+    kps.emplace_back(cv::Point2f(115.f + 8 * k, 150.f + 10 * k), 31.f);
+    flow.prev.push_back(kps.back().pt - cv::Point2f(5, 0));
+    flow.valid.push_back(1);
+  }
+  kps.emplace_back(cv::Point2f(500, 400), 31.f);
+  flow.prev.push_back(kps.back().pt);
+  flow.valid.push_back(1);
+
+  DetectionMemory memory;
+  EXPECT_EQ(memory.update({person(100), chair}, flow, kps, s).size(), 2u);
+  // Missed: held, moved by the median flow inside it and grown; the chair (not a dynamic class) is not held.
+  auto held = memory.update({}, flow, kps, s);
+  ASSERT_EQ(held.size(), 1u);
+  EXPECT_NEAR(held[0].box.x, 100 + 5 - 2, 1e-4);
+  EXPECT_NEAR(held[0].box.width, 60 + 4, 1e-4);
+  // Detected again: the current detection only, not twice.
+  EXPECT_EQ(memory.update({person(110)}, flow, kps, s).size(), 1u);
+  // Missed three times: held three frames, then dropped.
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(memory.update({}, {}, kps, s).size(), 1u) << k;
+  EXPECT_TRUE(memory.update({}, {}, kps, s).empty());
+  // Without flow the box stays where it was (only grows); hold 0 passes the detections through.
+  memory.update({person(100)}, {}, kps, s);
+  EXPECT_NEAR(memory.update({}, {}, kps, s)[0].box.x, 98, 1e-4);
+  s.hold_frames = 0;
+  EXPECT_TRUE(memory.update({}, flow, kps, s).empty());
 }

@@ -11,6 +11,7 @@
 
 #include "core/pose.hpp"
 #include "aware/feature_quality.hpp"
+#include "dynamic/detection_memory.hpp"
 #include "dynamic/dynamic_filter.hpp"
 #include "dynamic/line_filter.hpp"
 #include "feature/line_extractor.hpp"
@@ -148,6 +149,7 @@ class System {
   std::unique_ptr<YoloV8Detector> detector_;
   std::future<std::pair<std::vector<Detection>, double>> pending_;  // asynchronous detection in flight
   std::vector<Detection> latest_detections_;
+  DetectionMemory detection_memory_;  // missed detections held for a few frames
   cv::Mat prev_gray_, prev_mask_;
   FeatureMode last_mode_ = FeatureMode::Point;
 };

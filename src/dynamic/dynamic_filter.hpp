@@ -19,6 +19,10 @@ struct DynamicSettings {
   float min_score = 0.25f;
   bool use_masks = false;                    // instance masks instead of boxes, when the detections carry them
   double box_margin_px = 0.0;                // grow boxes by this much (async detection uses older boxes)
+  // A dynamic detection missed in later frames is kept this many frames, moved with the flow inside it and grown
+  // by hold_grow_px per frame (detection_memory.hpp); 0: only the current frame's detections count.
+  int hold_frames = 10;
+  double hold_grow_px = 3.0;
   // When fewer keypoints than this survive the dynamic regions, features are extracted again with the regions
   // excluded, so that the whole budget goes to the static part of the image (0: never).
   int reextract_below = 500;

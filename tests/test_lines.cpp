@@ -472,6 +472,7 @@ TEST(LinesSystem, LinesExtractedAheadOfTheDetectorGiveTheSameResult) {
     s.line_use = LineUse::Always;
     s.collect_removal_details = true;
     if (with_detector) s.detector.model = model;
+    else s.dynamic.hold_frames = 0;  // the detections recorded already include the held ones
     System system(s);
     for (std::size_t i = 0; i < ds.size(); ++i) {
       const RgbdFrame f = ds.load(i);

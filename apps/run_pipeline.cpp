@@ -160,8 +160,16 @@ RunSummary runDataset(const RunOptions& o) {
   const std::size_t n = o.max_frames ? std::min(o.max_frames, ds.size()) : ds.size();
   ProgressBar bar("run");
   const auto start = std::chrono::steady_clock::now();
-  // Image decoding overlaps with tracking: the next frame is loaded on another thread meanwhile.
-  auto load = [&ds](std::size_t i) { return std::async(std::launch::async, [&ds, i] { return ds.load(i); }); };
+  // Image decoding overlaps with tracking: the next frame is loaded on another thread meanwhile, and its detection
+  // starts as soon as it is decoded (while the current frame is still being tracked).
+  const bool prefetch = !detections;
+  auto load = [&ds, &system, prefetch](std::size_t i) {
+    return std::async(std::launch::async, [&ds, &system, prefetch, i] {
+      RgbdFrame f = ds.load(i);
+      if (prefetch) system.prefetchDetection(f.rgb, f.timestamp);
+      return f;
+    });
+  };
   std::future<RgbdFrame> next = n > 0 ? load(0) : std::future<RgbdFrame>();
   for (std::size_t i = 0; i < n; ++i) {
     RgbdFrame f;

@@ -206,10 +206,30 @@ System::System(const SystemSettings& settings)
 
 System::~System() { shutdown(); }
 
+System::DetectionResult System::runDetector(const cv::Mat& bgr) {
+  std::lock_guard<std::mutex> lock(detector_mutex_);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto dets = detector_->detect(bgr);
+  return {std::move(dets), msSince(t0)};
+}
+
+void System::prefetchDetection(const cv::Mat& bgr, double timestamp) {
+  if (!settings_.dynamic.enabled || !detector_ || settings_.detector.asynchronous || shut_down_ || bgr.empty()) return;
+  std::future<DetectionResult> dropped;  // declared before the lock: waited for after it is released
+  std::lock_guard<std::mutex> lock(prefetch_mutex_);
+  dropped = std::move(prefetched_);
+  prefetched_ = std::async(std::launch::async, [this, image = bgr] { return runDetector(image); });
+  prefetched_stamp_ = timestamp;
+}
+
 void System::shutdown() {
   if (shut_down_) return;
   shut_down_ = true;
   if (pending_.valid()) pending_.wait();
+  {
+    std::lock_guard<std::mutex> lock(prefetch_mutex_);
+    if (prefetched_.valid()) prefetched_.wait();
+  }
   mapper_->shutdown();
 }
 
@@ -224,16 +244,18 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
                                             settings_.camera.width, settings_.camera.height));
   TrackOutput out;
   const DynamicSettings& dyn = settings_.dynamic;
-  auto detect = [this](cv::Mat image) {
-    const auto t0 = std::chrono::steady_clock::now();
-    auto dets = detector_->detect(image);
-    return std::make_pair(std::move(dets), msSince(t0));
-  };
-  // Detection runs on its own thread while ORB features are extracted on this one.
-  std::future<std::pair<std::vector<Detection>, double>> sync_detection;
+  auto detect = [this](cv::Mat image) { return runDetector(image); };
+  // Detection runs on its own thread while ORB features are extracted on this one (or was started ahead by
+  // prefetchDetection).
+  std::future<DetectionResult> sync_detection, dropped;
   const bool use_detector = dyn.enabled && detector_ && !input.detections && input.dynamic_mask.empty();
   if (use_detector && !settings_.detector.asynchronous) {
-    sync_detection = std::async(std::launch::async, detect, bgr);
+    {
+      std::lock_guard<std::mutex> lock(prefetch_mutex_);
+      if (prefetched_.valid() && prefetched_stamp_ == timestamp) sync_detection = std::move(prefetched_);
+      else dropped = std::move(prefetched_);
+    }
+    if (!sync_detection.valid()) sync_detection = std::async(std::launch::async, detect, bgr);
   } else if (use_detector) {
     if (pending_.valid() && pending_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
       auto [dets, ms] = pending_.get();

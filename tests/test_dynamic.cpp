@@ -17,6 +17,7 @@
 #include "sim/sequence.hpp"
 
 using namespace ilslam;
+namespace fs = std::filesystem;
 
 TEST(DetectionsFile, ParsesTheSimFormatAndFindsFramesByStamp) {
   test::TempDir dir;
@@ -247,4 +248,51 @@ TEST(DetectionMemory, HoldsAMissedPersonForAFewFramesMovingWithTheFlow) {
   EXPECT_NEAR(memory.update({}, {}, kps, s)[0].box.x, 98, 1e-4);
   s.hold_frames = 0;
   EXPECT_TRUE(memory.update({}, flow, kps, s).empty());
+}
+
+TEST(DynamicSystem, PrefetchedDetectionGivesTheSameResult) {
+  // The run pipeline starts the detector on the next frame while the current one is tracked; that must not change
+  // what is detected or tracked, and a prefetch of a frame that never comes must be dropped.
+  const auto shared = test::sharedDir();
+  if (shared.empty()) GTEST_SKIP() << "../shared not found";
+  const fs::path model = shared / "models" / "yolov8n_deq_fp32_320.onnx";
+  if (!fs::exists(model)) GTEST_SKIP() << model;
+  test::TempDir dir;
+  sim::SimOptions o;
+  sim::applyPreset("walking_static", o);
+  o.seconds = 0.7;
+  o.person_images.clear();
+  sim::renderSequence(o, dir.path());
+  const auto ds = TumDataset::open(dir.path());
+  auto run = [&](bool prefetch, std::vector<std::vector<Detection>>& dets) {
+    SystemSettings s;
+    s.deterministic = true;
+    s.line_use = LineUse::Never;
+    s.collect_removal_details = true;
+    s.detector.model = model;
+    System system(s);
+    for (std::size_t i = 0; i < ds.size(); ++i) {
+      const RgbdFrame f = ds.load(i);
+      if (prefetch) {
+        if (i == 3) system.prefetchDetection(f.rgb, f.timestamp + 1.0);  // a frame that never comes
+        system.prefetchDetection(f.rgb, f.timestamp);
+        if (i == 7) system.prefetchDetection(f.rgb, f.timestamp);  // twice: the second replaces the first
+      }
+      const TrackOutput out = system.track(f.rgb, f.depth, f.timestamp);
+      EXPECT_TRUE(out.detection_ran);
+      dets.push_back(out.detections);
+    }
+    if (prefetch) system.prefetchDetection(ds.load(0).rgb, 0.0);  // left pending at shutdown
+    system.shutdown();
+    return system.cameraTrajectory();
+  };
+  std::vector<std::vector<Detection>> plain_dets, prefetched_dets;
+  const Trajectory plain = run(false, plain_dets), prefetched = run(true, prefetched_dets);
+  ASSERT_EQ(plain.size(), prefetched.size());
+  for (std::size_t i = 0; i < plain.size(); ++i) EXPECT_EQ(plain[i].translation, prefetched[i].translation) << i;
+  ASSERT_EQ(plain_dets.size(), prefetched_dets.size());
+  for (std::size_t i = 0; i < plain_dets.size(); ++i) {
+    ASSERT_EQ(plain_dets[i].size(), prefetched_dets[i].size()) << i;
+    for (std::size_t k = 0; k < plain_dets[i].size(); ++k) EXPECT_EQ(plain_dets[i][k].box, prefetched_dets[i][k].box);
+  }
 }

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <future>
 #include <memory>
+#include <mutex>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -113,6 +114,11 @@ class System {
   // failing the epipolar check are removed before tracking. Throws std::invalid_argument for empty or mismatched
   // images. The detector model is loaded by the constructor (a bad path fails there, not mid-run).
   TrackOutput track(const cv::Mat& bgr, const cv::Mat& depth, double timestamp, const FrameInput& input = {});
+  // Starts the detector on the frame that track() will be given next (e.g. from the thread that decodes it), so that
+  // its detection overlaps with the tracking of the current frame; track() with the same timestamp uses the result
+  // (any other prefetched frame is dropped). Same detections as without it. Does nothing without a detector or in
+  // asynchronous mode. May be called from another thread than track().
+  void prefetchDetection(const cv::Mat& bgr, double timestamp);
   // Finishes the local mapper's queue and joins it; idempotent (the destructor calls it).
   void shutdown();
 
@@ -146,8 +152,14 @@ class System {
   std::unique_ptr<Tracker> tracker_;
   std::uint64_t next_frame_id_ = 0;
   bool shut_down_ = false;
+  using DetectionResult = std::pair<std::vector<Detection>, double>;  // detections, milliseconds of inference
+  DetectionResult runDetector(const cv::Mat& bgr);  // one inference at a time (detector_mutex_)
   std::unique_ptr<YoloV8Detector> detector_;
-  std::future<std::pair<std::vector<Detection>, double>> pending_;  // asynchronous detection in flight
+  std::mutex detector_mutex_;
+  std::future<DetectionResult> pending_;  // asynchronous detection in flight
+  std::mutex prefetch_mutex_;             // guards the two below
+  std::future<DetectionResult> prefetched_;
+  double prefetched_stamp_ = 0;
   std::vector<Detection> latest_detections_;
   DetectionMemory detection_memory_;  // missed detections held for a few frames
   cv::Mat prev_gray_, prev_mask_;

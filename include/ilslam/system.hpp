@@ -2,6 +2,7 @@
 // The ilslam SLAM system: feed RGB-D frames, get camera poses. Tracking runs on the caller's thread; local
 // mapping on its own (or inline in deterministic mode). See README "Library use".
 #include <Eigen/Geometry>
+#include <atomic>
 #include <filesystem>
 #include <future>
 #include <memory>
@@ -151,7 +152,7 @@ class System {
   std::unique_ptr<LocalMapper> mapper_;
   std::unique_ptr<Tracker> tracker_;
   std::uint64_t next_frame_id_ = 0;
-  bool shut_down_ = false;
+  std::atomic<bool> shut_down_{false};  // read by prefetchDetection, which may run on another thread
   using DetectionResult = std::pair<std::vector<Detection>, double>;  // detections, milliseconds of inference
   DetectionResult runDetector(const cv::Mat& bgr);  // one inference at a time (detector_mutex_)
   std::unique_ptr<YoloV8Detector> detector_;

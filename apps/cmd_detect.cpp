@@ -38,8 +38,10 @@ void countFound(const std::vector<Detection>& ref, const std::vector<Detection>&
     ++f.reference;
     int best = -1;
     float best_iou = 0.5f;
-    for (std::size_t k = 0; k < dets.size(); ++k)
-      if (!used[k] && iou(r.box, dets[k].box) >= best_iou) best_iou = iou(r.box, dets[k].box), best = static_cast<int>(k);
+    for (std::size_t k = 0; k < dets.size(); ++k) {
+      const float overlap = used[k] ? 0.f : iou(r.box, dets[k].box);
+      if (overlap >= best_iou) best_iou = overlap, best = static_cast<int>(k);
+    }
     if (best >= 0) used[best] = true, ++f.found;
   }
   f.detections += dets.size();

@@ -253,10 +253,8 @@ TEST(DetectionMemory, HoldsAMissedPersonForAFewFramesMovingWithTheFlow) {
 TEST(DynamicSystem, PrefetchedDetectionGivesTheSameResult) {
   // The run pipeline starts the detector on the next frame while the current one is tracked; that must not change
   // what is detected or tracked, and a prefetch of a frame that never comes must be dropped.
-  const auto shared = test::sharedDir();
-  if (shared.empty()) GTEST_SKIP() << "../shared not found";
-  const fs::path model = shared / "models" / "yolov8n_deq_fp32_320.onnx";
-  if (!fs::exists(model)) GTEST_SKIP() << model;
+  const fs::path model = test::sharedModel("yolov8n_deq_fp32_320.onnx");
+  if (model.empty()) GTEST_SKIP() << "../shared/models/yolov8n_deq_fp32_320.onnx not found";
   test::TempDir dir;
   sim::SimOptions o;
   sim::applyPreset("walking_static", o);

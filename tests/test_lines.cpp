@@ -455,10 +455,8 @@ TEST(LineExtractor, StepEdgesComeOutWhereTheyAreAtFullAndHalfResolution) {
 TEST(LinesSystem, LinesExtractedAheadOfTheDetectorGiveTheSameResult) {
   // With a detector, a frame that will likely need lines extracts them while the detector runs; feeding the same
   // detections from outside takes the other path (lines after the decision). Both must give the same trajectory.
-  const auto shared = test::sharedDir();
-  if (shared.empty()) GTEST_SKIP() << "../shared not found";
-  const fs::path model = shared / "models" / "yolov8n_deq_fp32_320.onnx";
-  if (!fs::exists(model)) GTEST_SKIP() << model;
+  const fs::path model = test::sharedModel("yolov8n_deq_fp32_320.onnx");
+  if (model.empty()) GTEST_SKIP() << "../shared/models/yolov8n_deq_fp32_320.onnx not found";
   test::TempDir dir;
   sim::SimOptions o;
   sim::applyPreset("walking_xyz", o);

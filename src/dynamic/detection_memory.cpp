@@ -34,12 +34,11 @@ std::vector<Detection> DetectionMemory::update(const std::vector<Detection>& cur
     held_.clear();
     return out;
   }
-  auto isDynamic = [&](const Detection& d) { return d.score >= dynamic.min_score && dynamic.classes.count(d.class_name); };
   std::vector<Held> next;
   for (Held& h : held_) {
     bool seen = false;
     for (const auto& d : current)
-      seen = seen || (isDynamic(d) && d.class_name == h.detection.class_name &&
+      seen = seen || (isDynamic(d, dynamic) && d.class_name == h.detection.class_name &&
                       iou(d.box, h.detection.box) >= 0.3f);
     if (seen || h.missed + 1 > dynamic.hold_frames) continue;
     ++h.missed;
@@ -53,7 +52,7 @@ std::vector<Detection> DetectionMemory::update(const std::vector<Detection>& cur
     next.push_back(h);
   }
   for (const auto& d : current)
-    if (isDynamic(d)) next.push_back({d, 0});
+    if (isDynamic(d, dynamic)) next.push_back({d, 0});
   held_ = std::move(next);
   return out;
 }

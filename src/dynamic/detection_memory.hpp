@@ -18,8 +18,6 @@ class DetectionMemory {
   // held boxes stay where they were). A current detection of the same class with IoU >= 0.3 is the same object.
   std::vector<Detection> update(const std::vector<Detection>& current, const FlowTracks& flow,
                                 const std::vector<cv::KeyPoint>& keypoints, const DynamicSettings& dynamic);
-  void clear() { held_.clear(); }
-  int heldCount() const { return static_cast<int>(held_.size()); }
 
  private:
   struct Held {

@@ -11,7 +11,7 @@ namespace ilslam {
 cv::Mat dynamicRegionMask(const std::vector<Detection>& dets, cv::Size size, const DynamicSettings& s) {
   cv::Mat mask(size, CV_8U, cv::Scalar(0));
   for (const auto& d : dets) {
-    if (d.score < s.min_score || !s.classes.count(d.class_name)) continue;
+    if (!isDynamic(d, s)) continue;
     if (s.use_masks && !d.mask.empty() && d.mask.size() == size) {
       mask |= d.mask;
       continue;

@@ -35,6 +35,11 @@ struct DynamicSettings {
   double max_removed_share = 0.5;            // a model that flags more than this share is not trusted
 };
 
+// A detection of a dynamic class at or above the score.
+inline bool isDynamic(const Detection& d, const DynamicSettings& s) {
+  return d.score >= s.min_score && s.classes.count(d.class_name) > 0;
+}
+
 // Mask (CV_8U, 255 = dynamic) of the detections of dynamic classes above the score.
 cv::Mat dynamicRegionMask(const std::vector<Detection>& detections, cv::Size size, const DynamicSettings& settings);
 

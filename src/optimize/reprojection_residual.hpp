@@ -3,9 +3,9 @@
 // depth, (u, v, u_right) with depth, where u_right = u - bf / z is the virtual right-image coordinate. (u, v) are
 // whitened by 1 / sigma of the keypoint's pyramid level. The depth term is, by default, the disparity bf / z alone
 // whitened by its own sigma (a depth sensor's noise is about constant in disparity and does not depend on the
-// keypoint's level; a relative depth error adds to it at close range); with disparity_sigma0 = 0 it is ORB-SLAM's u_right error at the level's sigma, which counts the u error
-// twice and, at 3 m, weights depth as if it were 15 times noisier than a Kinect's. The camera pose is T_cw as 6 numbers: angle-axis
-// rotation then translation.
+// keypoint's level; a relative depth error adds to it at close range); with disparity_sigma0 = 0 it is ORB-SLAM's
+// u_right error at the level's sigma, which counts the u error twice and, at 3 m, weights depth as if it were 15
+// times noisier than a Kinect's. The camera pose is T_cw as 6 numbers: angle-axis rotation then translation.
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
@@ -31,7 +31,8 @@ template <typename T>
 T depthResidual(const T* uvr, const Eigen::Vector3d& obs, double inv_sigma, const Intrinsics& k) {
   if (k.disparity_sigma0 <= 0) return (uvr[2] - T(obs[2])) * T(inv_sigma);
   const double observed = obs[0] - obs[2], relative = k.disparity_relative * observed;
-  return ((uvr[0] - uvr[2]) - T(observed)) * T(1.0 / std::sqrt(k.disparity_sigma0 * k.disparity_sigma0 + relative * relative));
+  const double sigma = std::sqrt(k.disparity_sigma0 * k.disparity_sigma0 + relative * relative);
+  return ((uvr[0] - uvr[2]) - T(observed)) * T(1.0 / sigma);
 }
 
 // T_cw as angle-axis + translation, and back.

@@ -42,6 +42,14 @@ std::filesystem::path sharedDir() {
   return std::filesystem::is_directory(p, ec) ? p : std::filesystem::path();
 }
 
+std::filesystem::path sharedModel(const std::string& name) {
+  const std::filesystem::path shared = sharedDir();
+  if (shared.empty()) return {};
+  std::error_code ec;
+  const std::filesystem::path p = shared / "models" / name;
+  return std::filesystem::is_regular_file(p, ec) ? p : std::filesystem::path();
+}
+
 int runCommand(const std::string& command, std::string& output, bool merge_stderr) {
   output.clear();
   const std::string cmd = command + (merge_stderr ? " 2>&1" : " 2>/dev/null");

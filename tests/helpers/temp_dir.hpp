@@ -21,6 +21,8 @@ class TempDir {
 
 // ../shared (or $ILSLAM_SHARED_DIR); empty when it is not there.
 std::filesystem::path sharedDir();
+// A detector model of ../shared/models by file name; empty when it is not there.
+std::filesystem::path sharedModel(const std::string& name);
 
 // Runs a shell command, returns its exit status and fills `output` with stdout (stderr when merge_stderr).
 int runCommand(const std::string& command, std::string& output, bool merge_stderr = false);

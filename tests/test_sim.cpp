@@ -285,7 +285,9 @@ TEST(Sim, BadArgumentsAreClearErrors) {
 
 TEST(Sim, RgbdOdometryDriftsLittleOnStaticScenesAndMoreWithWalkers) {
   // OpenCV's frame-to-frame RGB-D odometry as a realism check of the data: the static room must be easy; people
-  // walking close to the camera must disturb it.
+  // walking close to the camera must disturb it. The walker that does is the photo billboard, which needs the
+  // person photos of ../shared; the box figure alone barely moves the odometry.
+  if (test::sharedDir().empty()) GTEST_SKIP() << "../shared not found (person photos for the billboard walker)";
   auto odometryAte = [](const std::string& preset, std::uint64_t seed) {
     test::TempDir dir;
     SimOptions o = shortOptions(preset, 2.0);

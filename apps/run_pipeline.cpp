@@ -154,7 +154,7 @@ RunSummary runDataset(const RunOptions& o) {
   if (summary.detector_source.empty())
     summary.detector_source = settings.detector.model.empty() ? "none" : fs::path(settings.detector.model).filename().string();
   std::vector<double> detector_ms;
-  double removed1 = 0, removed2 = 0;
+  double removed1 = 0, removed2 = 0, removed3 = 0;
   RemovalQuality quality;
   std::vector<double> extraction, tracking, extraction_tracking, frame_ms;
   const std::size_t n = o.max_frames ? std::min(o.max_frames, ds.size()) : ds.size();
@@ -208,6 +208,7 @@ RunSummary runDataset(const RunOptions& o) {
     if (out.detection_ran) detector_ms.push_back(out.detector_ms);
     removed1 += out.removed_by_regions;
     removed2 += out.removed_by_epipolar;
+    removed3 += out.removed_by_reprojection;
     if (settings.dynamic.enabled) summary.epipolar_outcomes[toString(out.epipolar)]++;
     if (have_masks && !out.raw_points.empty()) {
       const cv::Mat m = cv::imread((masks_dir / ds.record(i).rgb.filename()).string(), cv::IMREAD_UNCHANGED);
@@ -244,6 +245,7 @@ RunSummary runDataset(const RunOptions& o) {
   const double tracked_frames = std::max<std::size_t>(1, frame_ms.size());
   summary.mean_removed_step1 = removed1 / tracked_frames;
   summary.mean_removed_step2 = removed2 / tracked_frames;
+  summary.mean_removed_step2b = removed3 / tracked_frames;
   if (have_masks) summary.removal = quality;
   if (have_masks && line_quality.lines > 0) summary.line_removal = line_quality;
   {
@@ -304,6 +306,7 @@ RunSummary runDataset(const RunOptions& o) {
                                         {"detector_ms", timing(summary.detector)},
                                         {"removed_per_frame_regions", summary.mean_removed_step1},
                                         {"removed_per_frame_epipolar", summary.mean_removed_step2},
+                                        {"removed_per_frame_reprojection", summary.mean_removed_step2b},
                                         {"epipolar_outcomes", summary.epipolar_outcomes},
                                         {"map_points_culled_dynamic", st.dynamic_points_culled}}}};
   if (summary.removal) {
@@ -365,9 +368,9 @@ void printSummary(const RunSummary& s) {
               s.wall_s > 0 ? s.sequence_s / s.wall_s : 0.0, s.peak_memory_mb);
   if (s.removal && s.removal->dynamic > 0)
     std::printf("dynamic removal (%s): %.1f %% of keypoints on people removed; removed per frame %.1f by regions, "
-                "%.1f by the epipolar check\n",
+                "%.1f by the epipolar check, %.1f by the reprojection check\n",
                 s.detector_source.c_str(), 100.0 * s.removal->dynamic_removed / s.removal->dynamic,
-                s.mean_removed_step1, s.mean_removed_step2);
+                s.mean_removed_step1, s.mean_removed_step2, s.mean_removed_step2b);
   if (!s.modes.empty())
     std::printf("lines (%s): Point-Line mode in %.1f %% of frames; lines %.2f ms per frame on average\n",
                 s.line_use.c_str(), 100.0 * s.point_line_frames / s.modes.size(), s.lines_ms_per_frame);

@@ -59,7 +59,7 @@ struct RunSummary {
   Timing extraction, tracking, extraction_tracking, frame;
   double wall_s = 0, sequence_s = 0, peak_memory_mb = 0;
   Timing detector;
-  double mean_removed_step1 = 0, mean_removed_step2 = 0;
+  double mean_removed_step1 = 0, mean_removed_step2 = 0, mean_removed_step2b = 0;  // regions, epipolar, reprojection
   std::map<std::string, std::size_t> epipolar_outcomes;
   std::optional<RemovalQuality> removal;
   std::string detector_source;  // "none", "file", "onnxruntime", "opencv"

@@ -105,6 +105,8 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
   get("dynamic", "hold_grow_px", s.dynamic.hold_grow_px);
   get("dynamic", "epipolar", s.dynamic.epipolar);
   get("dynamic", "epipolar_threshold_px", s.dynamic.epipolar_threshold_px);
+  get("dynamic", "reprojection", s.dynamic.reprojection);
+  get("dynamic", "reprojection_threshold_px", s.dynamic.reprojection_threshold_px);
   if (root["dynamic"] && root["dynamic"]["classes"]) {
     s.dynamic.classes.clear();
     for (const auto& c : root["dynamic"]["classes"]) {
@@ -157,10 +159,10 @@ std::string SystemSettings::toYaml() const {
   const std::string dyn = fmt::format(
       "dynamic:\n  enabled: {}\n  classes: [{}]\n  min_score: {}\n  use_masks: {}\n  hold_frames: {}\n  hold_grow_px: {}\n"
       "  epipolar: {}\n"
-      "  epipolar_threshold_px: {}\ndetector:\n  model: \"{}\"\n  backend: {}\n  input_size: {}\n  confidence: {}\n"
+      "  epipolar_threshold_px: {}\n  reprojection: {}\n  reprojection_threshold_px: {}\ndetector:\n  model: \"{}\"\n  backend: {}\n  input_size: {}\n  confidence: {}\n"
       "  nms_iou: {}\n  asynchronous: {}\n  async_margin_px: {}\n",
       dynamic.enabled, classes, dynamic.min_score, dynamic.use_masks, dynamic.hold_frames, dynamic.hold_grow_px,
-      dynamic.epipolar, dynamic.epipolar_threshold_px,
+      dynamic.epipolar, dynamic.epipolar_threshold_px, dynamic.reprojection, dynamic.reprojection_threshold_px,
       detector.model.string(), detector.backend, detector.input_size, detector.confidence, detector.nms_iou,
       detector.asynchronous, detector.async_margin_px);
   const std::string lin = fmt::format(
@@ -277,6 +279,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   std::vector<char> in_region(raw.size(), 0);  // inside a dynamic region (step 1)
   cv::Mat mask;
   EpipolarResult epipolar;
+  ReprojectionResult reprojection;
   std::vector<Detection> dets;
   // Optical flow back to the previous frame, while the detector may still be running.
   FlowTracks flow;
@@ -328,6 +331,12 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
       out.epipolar = epipolar.outcome;
       out.removed_by_epipolar = epipolar.removed;
     }
+    if (dyn.epipolar && dyn.reprojection) {
+      const PinholeCamera& cam = settings_.camera;
+      reprojection = reprojectionCheck(flow, prev_depth_, prev_mask_, cam.cameraMatrix(),
+                                       cam.distorted() ? cam.distortionCoeffs() : cv::Mat(), raw, keep, dyn);
+      out.removed_by_reprojection = reprojection.removed;
+    }
   }
   // The feature-aware decision on the points that survived, then lines for a Point-Line frame.
   std::vector<cv::Point2f> kept_points;
@@ -338,12 +347,13 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   std::vector<LineFeature> lines;
   if (out.mode == FeatureMode::PointLine) {
     if (!early.ready) early = lineCandidates(gray);
-    lines = extractStaticLines(std::move(early), depth, mask, epipolar, out);
+    lines = extractStaticLines(std::move(early), depth, mask, epipolar, reprojection, out);
   }
   last_mode_ = out.mode;
   if (dyn.enabled) {
     prev_gray_ = gray;
     prev_mask_ = mask;
+    prev_depth_ = depth;
   }
   if (settings_.collect_removal_details) out.detections = dets;
   out.keypoints = static_cast<int>(raw.size());
@@ -398,7 +408,8 @@ System::LineCandidates System::lineCandidates(const cv::Mat& gray) const {
 }
 
 std::vector<LineFeature> System::extractStaticLines(LineCandidates candidates, const cv::Mat& depth, const cv::Mat& mask,
-                                                    const EpipolarResult& epipolar, TrackOutput& out) {
+                                                    const EpipolarResult& epipolar,
+                                                    const ReprojectionResult& reprojection, TrackOutput& out) {
   const auto t0 = std::chrono::steady_clock::now();
   const DynamicSettings& dyn = settings_.dynamic;
   std::vector<LineFeature>& all = candidates.lines;
@@ -406,9 +417,14 @@ std::vector<LineFeature> System::extractStaticLines(LineCandidates candidates, c
   if (dyn.enabled) {
     for (std::size_t i = 0; i < all.size(); ++i)
       if (samplesInMask(all[i], mask) >= settings_.line_epipolar.min_samples) removal[i] = LineRemoval::Region;
-    if (!candidates.flow.empty())
+    if (!candidates.flow.empty()) {
       out.lines_removed_by_epipolar =
           epipolarCheckLines(all, candidates.flow, epipolar, dyn, settings_.line_epipolar, removal);
+      const PinholeCamera& cam = settings_.camera;
+      out.lines_removed_by_epipolar += reprojectionCheckLines(
+          all, candidates.flow, prev_depth_, cam.cameraMatrix(), cam.distorted() ? cam.distortionCoeffs() : cv::Mat(),
+          reprojection, dyn, settings_.line_epipolar, removal);
+    }
   }
   std::vector<LineFeature> kept;
   for (std::size_t i = 0; i < all.size(); ++i) {

@@ -2,12 +2,14 @@
 // system on a short walking sequence with the sim's oracle boxes.
 #include <gtest/gtest.h>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "dynamic/detection_memory.hpp"
 #include "dynamic/detections_file.hpp"
 #include "dynamic/dynamic_filter.hpp"
+#include "dynamic/line_filter.hpp"
 #include "eval/ate.hpp"
 #include "helpers/temp_dir.hpp"
 #include "ilslam/system.hpp"
@@ -158,6 +160,133 @@ TEST(EpipolarCheck, DegenerateCasesDoNotWipeOutThePoints) {
   r = epipolarCheck(v.a, cv::Mat(), shifted, kps, keep, s);
   EXPECT_EQ(r.outcome, EpipolarOutcome::Degenerate);
   EXPECT_LT(r.removed, 0.05 * kps.size());
+}
+
+namespace {
+
+// Two views by geometry alone: static points in a room-sized box, the camera moving 3 cm sideways with a small
+// yaw, and a "walker" of points moving 4 cm the way the camera moves (so that they stay on their epipolar lines).
+// The previous frame's depth holds each point's depth in its 3 x 3 pixels (points kept apart by 5 px).
+struct LiftedViews {
+  cv::Mat K = (cv::Mat_<double>(3, 3) << 525, 0, 319.5, 0, 525, 239.5, 0, 0, 1);
+  cv::Mat prev_depth = cv::Mat(480, 640, CV_32F, cv::Scalar(0));
+  std::vector<cv::KeyPoint> kps;
+  FlowTracks flow;
+  std::vector<char> on_walker;
+  cv::Matx33d R;
+  cv::Vec3d t;
+};
+
+LiftedViews makeLiftedViews() {
+  LiftedViews v;
+  const cv::Vec3d yaw(0, 0.5 * CV_PI / 180.0, 0);
+  cv::Rodrigues(yaw, v.R);
+  v.t = cv::Vec3d(-0.03, 0.0, 0.002);  // previous camera to current: X_cur = R X_prev + t
+  const cv::Vec3d walker_step = v.R.t() * v.t * (4.0 / 3.0);  // R d parallel to t: epipolar-consistent
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> ux(-1.6, 1.6), uy(-1.1, 1.1), uz(1.5, 4.0), noise(-0.1, 0.1);
+  cv::Mat taken(480, 640, CV_8U, cv::Scalar(0));
+  auto project = [&](const cv::Vec3d& X) {
+    return cv::Point2f(static_cast<float>(525 * X[0] / X[2] + 319.5), static_cast<float>(525 * X[1] / X[2] + 239.5));
+  };
+  for (int n = 0; n < 5000 && v.kps.size() < 460; ++n) {
+    const bool walker = v.kps.size() < 60;
+    cv::Vec3d X = walker ? cv::Vec3d(0.4 + 0.3 * ux(rng) / 1.6, 0.6 * uy(rng) / 1.1, 2.0) : cv::Vec3d(ux(rng), uy(rng), uz(rng));
+    const cv::Point2f p = project(X);
+    cv::Vec3d Xc = v.R * (walker ? X + walker_step : X) + v.t;
+    const cv::Point2f c = project(Xc);
+    if (p.x < 8 || p.y < 8 || p.x > 631 || p.y > 471 || c.x < 8 || c.y < 8 || c.x > 631 || c.y > 471) continue;
+    const cv::Rect around(cvRound(p.x) - 5, cvRound(p.y) - 5, 11, 11);
+    if (cv::countNonZero(taken(around)) > 0) continue;
+    taken(cv::Rect(cvRound(p.x) - 1, cvRound(p.y) - 1, 3, 3)).setTo(255);
+    v.prev_depth(cv::Rect(cvRound(p.x) - 1, cvRound(p.y) - 1, 3, 3)).setTo(static_cast<float>(X[2]));
+    v.kps.emplace_back(c + cv::Point2f(static_cast<float>(noise(rng)), static_cast<float>(noise(rng))), 7.f);
+    v.flow.prev.push_back(p);
+    v.flow.valid.push_back(1);
+    v.on_walker.push_back(walker);
+  }
+  return v;
+}
+
+std::pair<int, int> removedOnAndOff(const LiftedViews& v, const std::vector<char>& keep) {
+  int on = 0, off = 0;
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    if (!keep[i]) (v.on_walker[i] ? on : off)++;
+  return {on, off};
+}
+
+}  // namespace
+
+TEST(ReprojectionCheck, SeesMotionAlongTheEpipolarLinesThatTheEpipolarDistanceMisses) {
+  const LiftedViews v = makeLiftedViews();
+  ASSERT_GE(v.kps.size(), 400u);
+  DynamicSettings s;
+  std::vector<char> keep(v.kps.size(), 1);
+  epipolarCheck(v.flow, cv::Mat(), v.kps, keep, s);
+  const auto [epi_on, epi_off] = removedOnAndOff(v, keep);
+  EXPECT_LT(epi_on, 20) << "a walker moving along the baseline stays on its epipolar lines";
+  keep.assign(v.kps.size(), 1);
+  const ReprojectionResult r = reprojectionCheck(v.flow, v.prev_depth, cv::Mat(), v.K, cv::Mat(), v.kps, keep, s);
+  ASSERT_TRUE(r.checked);
+  const auto [on, off] = removedOnAndOff(v, keep);
+  EXPECT_GE(on, 57);   // of 60
+  EXPECT_LE(off, 4);   // of 400 static
+  EXPECT_EQ(r.removed, on + off);
+  EXPECT_LT(cv::norm(r.tvec - v.t), 0.002);  // the camera's motion, not the walker's
+  cv::Vec3d rv;
+  cv::Rodrigues(v.R, rv);
+  EXPECT_LT(cv::norm(r.rvec - rv), 0.001);
+}
+
+TEST(ReprojectionCheck, JudgesNothingWithoutDepthOrStaticMatches) {
+  const LiftedViews v = makeLiftedViews();
+  DynamicSettings s;
+  std::vector<char> keep(v.kps.size(), 1);
+  // No depth in the previous frame.
+  const cv::Mat no_depth(480, 640, CV_32F, cv::Scalar(0));
+  EXPECT_FALSE(reprojectionCheck(v.flow, no_depth, cv::Mat(), v.K, cv::Mat(), v.kps, keep, s).checked);
+  EXPECT_EQ(std::count(keep.begin(), keep.end(), 0), 0);
+  // Static points masked in the previous frame: too few for the motion.
+  const cv::Mat all(480, 640, CV_8U, cv::Scalar(255));
+  EXPECT_FALSE(reprojectionCheck(v.flow, v.prev_depth, all, v.K, cv::Mat(), v.kps, keep, s).checked);
+  EXPECT_EQ(std::count(keep.begin(), keep.end(), 0), 0);
+}
+
+TEST(ReprojectionCheck, LinesOnTheWalkerGoAndStaticLinesSlidingAlongThemselvesStay) {
+  LiftedViews v = makeLiftedViews();
+  DynamicSettings s;
+  std::vector<char> keep(v.kps.size(), 1);
+  const ReprojectionResult motion = reprojectionCheck(v.flow, v.prev_depth, cv::Mat(), v.K, cv::Mat(), v.kps, keep, s);
+  ASSERT_TRUE(motion.checked);
+  auto project = [](const cv::Vec3d& X) {
+    return cv::Point2f(static_cast<float>(525 * X[0] / X[2] + 319.5), static_cast<float>(525 * X[1] / X[2] + 239.5));
+  };
+  // A line from a to b in the previous camera, moved by `step` (previous frame) and seen in the current one; its
+  // samples' flow slid along the line by `slide` px (the aperture problem), depth written where the flow lands.
+  auto makeLine = [&](cv::Vec3d a, cv::Vec3d b, cv::Vec3d step, float slide, LineFeature& l, FlowTracks& flow) {
+    for (int k = 0; k < LineFeature::kSamples; ++k) {
+      const cv::Vec3d X = a + (b - a) * (k / 4.0);
+      const cv::Point2f c = project(v.R * (X + step) + v.t);
+      l.raw_samples[k] = c;
+      cv::Point2f dir = project(b) - project(a);
+      dir *= 1.0f / static_cast<float>(cv::norm(dir));
+      const cv::Point2f p = project(X) + slide * dir;
+      v.prev_depth(cv::Rect(cvRound(p.x) - 1, cvRound(p.y) - 1, 3, 3)).setTo(static_cast<float>(X[2]));
+      flow.prev.push_back(p);
+      flow.valid.push_back(1);
+    }
+  };
+  std::vector<LineFeature> lines(3);
+  FlowTracks flow;
+  const cv::Vec3d walker_step = v.R.t() * v.t * (4.0 / 3.0);
+  makeLine({0.4, -0.3, 2.0}, {0.4, 0.3, 2.0}, walker_step, 0.0f, lines[0], flow);      // vertical, on the walker
+  makeLine({-1.0, -0.5, 3.0}, {-0.2, -0.5, 3.0}, {0, 0, 0}, 3.0f, lines[1], flow);     // horizontal, static
+  makeLine({-0.8, -0.4, 2.5}, {-0.8, 0.4, 2.5}, {0, 0, 0}, -3.0f, lines[2], flow);     // vertical, static
+  std::vector<LineRemoval> removal(lines.size(), LineRemoval::Kept);
+  EXPECT_EQ(reprojectionCheckLines(lines, flow, v.prev_depth, v.K, cv::Mat(), motion, s, LineEpipolarSettings{}, removal), 1);
+  EXPECT_EQ(removal[0], LineRemoval::Epipolar);
+  EXPECT_EQ(removal[1], LineRemoval::Kept);
+  EXPECT_EQ(removal[2], LineRemoval::Kept);
 }
 
 TEST(DynamicSystem, OracleBoxesKeepTrackingAccurateWithPeopleWalking) {

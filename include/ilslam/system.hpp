@@ -78,12 +78,12 @@ struct TrackOutput {
   bool keyframe = false;
   int inliers = 0;
   double extraction_ms = 0, tracking_ms = 0, mapping_ms = 0, detector_ms = 0;
-  int keypoints = 0, removed_by_regions = 0, removed_by_epipolar = 0;
+  int keypoints = 0, removed_by_regions = 0, removed_by_epipolar = 0, removed_by_reprojection = 0;
   EpipolarOutcome epipolar = EpipolarOutcome::NoPreviousFrame;
   bool detection_ran = false;
   bool reextracted = false;  // features extracted again outside the dynamic regions
   std::vector<cv::Point2f> raw_points;  // with collect_removal_details: every extracted keypoint ...
-  std::vector<uint8_t> removal;         // ... and what removed it: 0 kept, 1 dynamic region, 2 epipolar check
+  std::vector<uint8_t> removal;         // ... and what removed it: 0 kept, 1 dynamic region, 2 epipolar or reprojection check
   // The feature-aware decision and the lines of a Point-Line frame.
   FeatureMode mode = FeatureMode::Point;
   FeatureQuality quality;
@@ -139,10 +139,11 @@ class System {
     bool ready = false;
   };
   LineCandidates lineCandidates(const cv::Mat& gray) const;
-  // The candidates of a Point-Line frame without those on moving objects (regions, then the epipolar check), with
-  // depth.
+  // The candidates of a Point-Line frame without those on moving objects (regions, then the epipolar and
+  // reprojection checks with the points' models), with depth.
   std::vector<LineFeature> extractStaticLines(LineCandidates candidates, const cv::Mat& depth, const cv::Mat& mask,
-                                              const EpipolarResult& epipolar, TrackOutput& out);
+                                              const EpipolarResult& epipolar, const ReprojectionResult& reprojection,
+                                              TrackOutput& out);
 
   SystemSettings settings_;
   SensorModel sensor_;
@@ -163,7 +164,7 @@ class System {
   double prefetched_stamp_ = 0;
   std::vector<Detection> latest_detections_;
   DetectionMemory detection_memory_;  // missed detections held for a few frames
-  cv::Mat prev_gray_, prev_mask_;
+  cv::Mat prev_gray_, prev_mask_, prev_depth_;
   FeatureMode last_mode_ = FeatureMode::Point;
 };
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
@@ -156,6 +157,97 @@ EpipolarResult epipolarCheck(const FlowTracks& tracks, const cv::Mat& prev_mask,
   for (std::size_t k = 0; k < cur.size(); ++k)
     if (flagged[k]) keep[idx[k]] = 0;
   r.removed = n_flagged;
+  return r;
+}
+
+}  // namespace ilslam
+
+namespace ilslam {
+
+namespace {
+// Depth at p: the nearest measured depth of its 3 x 3 neighbourhood. A corner on a depth edge is usually the
+// silhouette of the nearer surface and moves with it (the rule lines use too); 0 when nothing is measured.
+float nearestDepthAt(const cv::Mat& depth, cv::Point2f p) {
+  const int x = cvRound(p.x), y = cvRound(p.y);
+  if (x < 1 || y < 1 || x >= depth.cols - 1 || y >= depth.rows - 1) return 0.0f;
+  float best = std::numeric_limits<float>::max();
+  for (int dy = -1; dy <= 1; ++dy)
+    for (int dx = -1; dx <= 1; ++dx) {
+      const float z = depth.at<float>(y + dy, x + dx);
+      if (z > 0.0f && std::isfinite(z)) best = std::min(best, z);
+    }
+  return best < std::numeric_limits<float>::max() ? best : 0.0f;
+}
+}  // namespace
+
+bool liftPrevious(const cv::Mat& prev_depth, cv::Point2f p, const cv::Mat& K, const cv::Mat& dist, cv::Point3f& X) {
+  const float z = nearestDepthAt(prev_depth, p);
+  if (z <= 0.0f) return false;
+  cv::Point2f u = p;  // undistorted pixel
+  if (!dist.empty()) {
+    std::vector<cv::Point2f> in{p}, out;
+    cv::undistortPoints(in, out, K, dist, cv::noArray(), K);
+    u = out[0];
+  }
+  const cv::Matx33d Km(K);
+  X = cv::Point3f(static_cast<float>((u.x - Km(0, 2)) * z / Km(0, 0)), static_cast<float>((u.y - Km(1, 2)) * z / Km(1, 1)), z);
+  return true;
+}
+
+ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& prev_depth, const cv::Mat& prev_mask,
+                                     const cv::Mat& K, const cv::Mat& dist, const std::vector<cv::KeyPoint>& kps,
+                                     std::vector<char>& keep, const DynamicSettings& s) {
+  ReprojectionResult r;
+  if (tracks.empty() || prev_depth.empty() || prev_depth.type() != CV_32FC1) return r;
+  // Kept keypoints with flow and a depth in the previous frame: 3D there, 2D here.
+  std::vector<std::size_t> idx;
+  std::vector<cv::Point3f> X;
+  std::vector<cv::Point2f> x;
+  std::vector<char> for_model;
+  for (std::size_t i = 0; i < kps.size(); ++i) {
+    if (!keep[i] || !tracks.valid[i]) continue;
+    const cv::Point2f p = tracks.prev[i];
+    cv::Point3f P;
+    if (!liftPrevious(prev_depth, p, K, dist, P)) continue;
+    idx.push_back(i);
+    X.push_back(P);
+    x.push_back(kps[i].pt);
+    const bool was_dynamic = !prev_mask.empty() && prev_mask.at<uint8_t>(cvRound(p.y), cvRound(p.x)) != 0;
+    for_model.push_back(!was_dynamic);
+  }
+  std::vector<cv::Point3f> model_X;
+  std::vector<cv::Point2f> model_x;
+  for (std::size_t k = 0; k < X.size(); ++k)
+    if (for_model[k]) model_X.push_back(X[k]), model_x.push_back(x[k]);
+  r.matches = static_cast<int>(model_X.size());
+  if (r.matches < std::max(s.min_flow_matches, 6)) return r;
+  cv::Mat rvec, tvec, inliers;
+  // OpenCV's RANSAC draws from a fixed seed: the same frames give the same result.
+  if (!cv::solvePnPRansac(model_X, model_x, K, dist, rvec, tvec, false, 200,
+                          static_cast<float>(s.reprojection_threshold_px), 0.999, inliers, cv::SOLVEPNP_EPNP))
+    return r;
+  r.inliers = inliers.rows;
+  if (r.inliers < s.min_flow_matches) return r;
+  std::vector<cv::Point3f> in_X;
+  std::vector<cv::Point2f> in_x;
+  for (int k = 0; k < inliers.rows; ++k) {
+    const int j = inliers.at<int>(k);
+    in_X.push_back(model_X[j]);
+    in_x.push_back(model_x[j]);
+  }
+  cv::solvePnPRefineLM(in_X, in_x, K, dist, rvec, tvec);
+  std::vector<cv::Point2f> projected;
+  cv::projectPoints(X, rvec, tvec, K, dist, projected);
+  std::vector<char> flagged(X.size(), 0);
+  for (std::size_t k = 0; k < X.size(); ++k) flagged[k] = cv::norm(projected[k] - x[k]) > s.reprojection_threshold_px;
+  const int n_flagged = static_cast<int>(std::count(flagged.begin(), flagged.end(), 1));
+  if (n_flagged > s.max_removed_share * static_cast<double>(X.size())) return r;  // the motion is wrong, not the world
+  for (std::size_t k = 0; k < X.size(); ++k)
+    if (flagged[k]) keep[idx[k]] = 0;
+  r.checked = true;
+  r.removed = n_flagged;
+  r.rvec = cv::Vec3d(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
+  r.tvec = cv::Vec3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
   return r;
 }
 

@@ -33,6 +33,11 @@ struct DynamicSettings {
   double still_flow_threshold_px = 2.0;      // ... then points moving more than this are dynamic
   double homography_ratio = 0.9;             // H explains >= 90 % of F's inliers: rotation, plane or little parallax
   double max_removed_share = 0.5;            // a model that flags more than this share is not trusted
+  // Step 2b, RGB-D only: keypoints lifted to 3D with the previous frame's depth, the camera motion between the
+  // frames by PnP RANSAC on them, and those reprojecting farther than the threshold removed. Unlike the epipolar
+  // distance it sees motion along the epipolar lines too (a person walking the way the camera moves).
+  bool reprojection = true;
+  double reprojection_threshold_px = 2.0;
 };
 
 // A detection of a dynamic class at or above the score.
@@ -70,6 +75,25 @@ FlowTracks trackToPreviousFrame(const cv::Mat& prev_gray, const cv::Mat& gray, c
 EpipolarResult epipolarCheck(const FlowTracks& flow, const cv::Mat& prev_mask,
                              const std::vector<cv::KeyPoint>& keypoints, std::vector<char>& keep,
                              const DynamicSettings& settings);
+struct ReprojectionResult {
+  bool checked = false;  // a trusted motion was found and the points were judged
+  int matches = 0;       // static keypoints with flow and depth used for the motion
+  int inliers = 0;
+  int removed = 0;
+  cv::Vec3d rvec, tvec;  // the motion (previous camera to current, OpenCV's rotation vector), when checked
+};
+
+// A previous-frame pixel lifted with the nearest depth of its 3 x 3 neighbourhood (`prev_depth`, CV_32F metres;
+// raw pixels, K and dist as below); false without a measured depth.
+bool liftPrevious(const cv::Mat& prev_depth, cv::Point2f prev, const cv::Mat& K, const cv::Mat& dist, cv::Point3f& X);
+
+// Step 2b on the keypoints still kept: `prev_depth` (CV_32F metres, 0 = none) of the previous frame; K (3x3) and
+// dist (empty, or OpenCV's distortion coefficients) of the camera, keypoints and flow in raw image pixels.
+// Keypoints without depth, on a depth edge or untracked count neither way.
+ReprojectionResult reprojectionCheck(const FlowTracks& flow, const cv::Mat& prev_depth, const cv::Mat& prev_mask,
+                                     const cv::Mat& K, const cv::Mat& dist, const std::vector<cv::KeyPoint>& keypoints,
+                                     std::vector<char>& keep, const DynamicSettings& settings);
+
 // Both steps at once.
 EpipolarResult epipolarCheck(const cv::Mat& prev_gray, const cv::Mat& prev_mask, const cv::Mat& gray,
                              const std::vector<cv::KeyPoint>& keypoints, std::vector<char>& keep,

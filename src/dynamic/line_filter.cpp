@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/calib3d.hpp>
 
 namespace ilslam {
 
@@ -63,6 +64,43 @@ int epipolarCheckLines(const std::vector<LineFeature>& lines, const FlowTracks& 
         dynamic = std::abs(e[0] * cur.x + e[1] * cur.y + e[2]) / n > dyn.epipolar_threshold_px;
       }
       beyond += dynamic;
+    }
+    if (beyond >= ls.min_samples) {
+      removal[i] = LineRemoval::Epipolar;
+      ++removed;
+    }
+  }
+  return removed;
+}
+
+int reprojectionCheckLines(const std::vector<LineFeature>& lines, const FlowTracks& flow, const cv::Mat& prev_depth,
+                           const cv::Mat& K, const cv::Mat& dist, const ReprojectionResult& motion,
+                           const DynamicSettings& dyn, const LineEpipolarSettings& ls, std::vector<LineRemoval>& removal) {
+  if (!motion.checked || flow.empty() || flow.prev.size() != lines.size() * LineFeature::kSamples) return 0;
+  int removed = 0;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    if (removal[i] != LineRemoval::Kept) continue;
+    const auto& l = lines[i];
+    cv::Point2f u = l.raw_samples[4] - l.raw_samples[0];
+    const double len = std::hypot(u.x, u.y);
+    if (len < 1e-6) continue;
+    u *= static_cast<float>(1.0 / len);
+    std::vector<cv::Point3f> X;
+    std::vector<cv::Point2f> cur;
+    for (int k = 0; k < LineFeature::kSamples; ++k) {
+      const std::size_t f = i * LineFeature::kSamples + k;
+      cv::Point3f P;
+      if (!flow.valid[f] || !liftPrevious(prev_depth, flow.prev[f], K, dist, P)) continue;
+      X.push_back(P);
+      cur.push_back(l.raw_samples[k]);
+    }
+    if (static_cast<int>(X.size()) < ls.min_samples) continue;
+    std::vector<cv::Point2f> projected;
+    cv::projectPoints(X, motion.rvec, motion.tvec, K, dist, projected);
+    int beyond = 0;
+    for (std::size_t k = 0; k < X.size(); ++k) {
+      const cv::Point2f d = projected[k] - cur[k];
+      beyond += std::abs(d.x * u.y - d.y * u.x) > dyn.reprojection_threshold_px;
     }
     if (beyond >= ls.min_samples) {
       removal[i] = LineRemoval::Epipolar;

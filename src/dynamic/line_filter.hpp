@@ -18,7 +18,7 @@
 
 namespace ilslam {
 
-enum class LineRemoval : uint8_t { Kept = 0, Region = 1, Epipolar = 2 };
+enum class LineRemoval : uint8_t { Kept = 0, Region = 1, Epipolar = 2 };  // Epipolar: either geometric check
 
 // Samples of the line inside the mask (CV_8U, non-zero = dynamic).
 int samplesInMask(const LineFeature& line, const cv::Mat& mask);
@@ -34,6 +34,14 @@ struct LineEpipolarSettings {
 int epipolarCheckLines(const std::vector<LineFeature>& lines, const FlowTracks& flow, const EpipolarResult& model,
                        const DynamicSettings& dynamic, const LineEpipolarSettings& settings,
                        std::vector<LineRemoval>& removal);
+
+// Step 2b for lines: each sample lifted at its flowed position with the previous depth and moved by the motion
+// the points' reprojection check found; the error is measured across the line (along it is the flow's aperture
+// slide). Samples without flow or depth count neither way. Sets removal[i] = Epipolar; returns the number removed.
+int reprojectionCheckLines(const std::vector<LineFeature>& lines, const FlowTracks& flow, const cv::Mat& prev_depth,
+                           const cv::Mat& K, const cv::Mat& dist, const ReprojectionResult& motion,
+                           const DynamicSettings& dynamic, const LineEpipolarSettings& settings,
+                           std::vector<LineRemoval>& removal);
 
 // Sample positions, line-major, for trackToPreviousFrame.
 std::vector<cv::Point2f> lineSamplePoints(const std::vector<LineFeature>& lines);

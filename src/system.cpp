@@ -7,6 +7,7 @@
 #include <chrono>
 #include <fstream>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -246,6 +247,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
                                             settings_.camera.width, settings_.camera.height));
   TrackOutput out;
   const DynamicSettings& dyn = settings_.dynamic;
+  const bool unchecked_frame = prev_gray_.empty();  // no previous frame for the geometric checks
   auto detect = [this](cv::Mat image) { return runDetector(image); };
   // Detection runs on its own thread while ORB features are extracted on this one (or was started ahead by
   // prefetchDetection).
@@ -333,9 +335,28 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
     }
     if (dyn.epipolar && dyn.reprojection) {
       const PinholeCamera& cam = settings_.camera;
+      std::optional<RigidMotion> prior;
+      if (last_motion_) {  // constant velocity, as tracking predicts it
+        cv::Mat R, rvec;
+        cv::eigen2cv(Eigen::Matrix3d(last_motion_->rotation()), R);
+        cv::Rodrigues(R, rvec);
+        const Eigen::Vector3d t = last_motion_->translation();
+        prior = RigidMotion{cv::Vec3d(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)), cv::Vec3d(t.x(), t.y(), t.z())};
+      }
       reprojection = reprojectionCheck(flow, prev_depth_, prev_mask_, cam.cameraMatrix(),
-                                       cam.distorted() ? cam.distortionCoeffs() : cv::Mat(), raw, keep, dyn);
+                                       cam.distorted() ? cam.distortionCoeffs() : cv::Mat(), raw, keep, dyn, prior);
       out.removed_by_reprojection = reprojection.removed;
+      // A group of keypoints moving alike is an object the detector missed: its region goes, and is held.
+      const std::vector<Detection> movers = movingRegions(reprojection, dyn);
+      if (!movers.empty() && input.dynamic_mask.empty()) {
+        mask = mask | dynamicRegionMask(movers, bgr.size(), dyn);
+        for (std::size_t i = 0; i < raw.size(); ++i) {
+          const int x = std::clamp(cvRound(raw[i].pt.x), 0, mask.cols - 1), y = std::clamp(cvRound(raw[i].pt.y), 0, mask.rows - 1);
+          if (keep[i] && mask.at<uint8_t>(y, x)) keep[i] = 0, ++out.removed_by_reprojection;
+        }
+        detection_memory_.hold(movers);
+        dets.insert(dets.end(), movers.begin(), movers.end());
+      }
     }
   }
   // The feature-aware decision on the points that survived, then lines for a Point-Line frame.
@@ -371,8 +392,19 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   frame->setLines(lines);
   out.extraction_ms = msSince(t0);
   t0 = std::chrono::steady_clock::now();
-  const Tracker::Result r = tracker_->track(std::move(frame));
+  // The map is not started on a frame whose points no geometric check has seen (the very first one): whatever
+  // moves there that the detector missed would become map points and drag the next poses along with it.
+  const bool wait_for_check = dyn.enabled && dyn.epipolar && unchecked_frame &&
+                              tracker_->state() == TrackingState::NotInitialized;
+  Tracker::Result r;
+  if (!wait_for_check) r = tracker_->track(std::move(frame));
   out.tracking_ms = msSince(t0);
+  // The camera's last frame-to-frame motion, the prior of the next frame's reprojection check.
+  const bool tracked = r.state == TrackingState::Ok && !r.relocalised;
+  last_motion_.reset();
+  if (tracked && last_T_cw_) last_motion_ = r.T_cw * last_T_cw_->inverse();
+  last_T_cw_.reset();
+  if (tracked) last_T_cw_ = r.T_cw;
   if (settings_.deterministic) {
     t0 = std::chrono::steady_clock::now();
     mapper_->processQueued();

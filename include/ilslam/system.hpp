@@ -7,6 +7,7 @@
 #include <future>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -165,6 +166,7 @@ class System {
   std::vector<Detection> latest_detections_;
   DetectionMemory detection_memory_;  // missed detections held for a few frames
   cv::Mat prev_gray_, prev_mask_, prev_depth_;
+  std::optional<Eigen::Isometry3d> last_T_cw_, last_motion_;  // last tracked pose, and the motion into it
   FeatureMode last_mode_ = FeatureMode::Point;
 };
 

@@ -57,4 +57,8 @@ std::vector<Detection> DetectionMemory::update(const std::vector<Detection>& cur
   return out;
 }
 
+void DetectionMemory::hold(const std::vector<Detection>& detections) {
+  for (const auto& d : detections) held_.push_back({d, 0});
+}
+
 }  // namespace ilslam

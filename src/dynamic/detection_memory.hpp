@@ -18,6 +18,8 @@ class DetectionMemory {
   // held boxes stay where they were). A current detection of the same class with IoU >= 0.3 is the same object.
   std::vector<Detection> update(const std::vector<Detection>& current, const FlowTracks& flow,
                                 const std::vector<cv::KeyPoint>& keypoints, const DynamicSettings& dynamic);
+  // Detections found after update() (the geometric checks' moving regions): held from the next frame on.
+  void hold(const std::vector<Detection>& detections);
 
  private:
   struct Held {

@@ -196,7 +196,8 @@ bool liftPrevious(const cv::Mat& prev_depth, cv::Point2f p, const cv::Mat& K, co
 
 ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& prev_depth, const cv::Mat& prev_mask,
                                      const cv::Mat& K, const cv::Mat& dist, const std::vector<cv::KeyPoint>& kps,
-                                     std::vector<char>& keep, const DynamicSettings& s) {
+                                     std::vector<char>& keep, const DynamicSettings& s,
+                                     const std::optional<RigidMotion>& prior) {
   ReprojectionResult r;
   if (tracks.empty() || prev_depth.empty() || prev_depth.type() != CV_32FC1) return r;
   // Kept keypoints with flow and a depth in the previous frame: 3D there, 2D here.
@@ -221,21 +222,51 @@ ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& pr
     if (for_model[k]) model_X.push_back(X[k]), model_x.push_back(x[k]);
   r.matches = static_cast<int>(model_X.size());
   if (r.matches < std::max(s.min_flow_matches, 6)) return r;
-  cv::Mat rvec, tvec, inliers;
-  // OpenCV's RANSAC draws from a fixed seed: the same frames give the same result.
-  if (!cv::solvePnPRansac(model_X, model_x, K, dist, rvec, tvec, false, 200,
-                          static_cast<float>(s.reprojection_threshold_px), 0.999, inliers, cv::SOLVEPNP_EPNP))
-    return r;
-  r.inliers = inliers.rows;
-  if (r.inliers < s.min_flow_matches) return r;
+  // Inliers of a motion among the model points, within `gate` pixels.
+  auto inliersOf = [&](const cv::Mat& rv, const cv::Mat& tv, double gate, std::vector<cv::Point3f>& in_X,
+                       std::vector<cv::Point2f>& in_x) {
+    std::vector<cv::Point2f> pr;
+    cv::projectPoints(model_X, rv, tv, K, dist, pr);
+    in_X.clear();
+    in_x.clear();
+    for (std::size_t k = 0; k < pr.size(); ++k)
+      if (cv::norm(pr[k] - model_x[k]) <= gate) in_X.push_back(model_X[k]), in_x.push_back(model_x[k]);
+    return static_cast<int>(in_X.size());
+  };
+  cv::Mat rvec, tvec;
   std::vector<cv::Point3f> in_X;
   std::vector<cv::Point2f> in_x;
-  for (int k = 0; k < inliers.rows; ++k) {
-    const int j = inliers.at<int>(k);
-    in_X.push_back(model_X[j]);
-    in_x.push_back(model_x[j]);
+  bool found = false;
+  if (prior) {
+    // Start from the motion the camera has been making: a person the detector missed may cover more of the
+    // image than the static scene, and the largest consensus would then be the person's motion.
+    rvec = cv::Mat(prior->rvec, true);
+    tvec = cv::Mat(prior->tvec, true);
+    double gate = s.prior_gate_px;
+    for (int round = 0; round < 3; ++round, gate = s.reprojection_threshold_px) {
+      if (inliersOf(rvec, tvec, gate, in_X, in_x) < s.min_flow_matches) break;
+      cv::solvePnPRefineLM(in_X, in_x, K, dist, rvec, tvec);
+    }
+    r.inliers = inliersOf(rvec, tvec, s.reprojection_threshold_px, in_X, in_x);
+    found = r.inliers >= std::max<double>(s.min_flow_matches, s.prior_min_share * model_X.size());
   }
-  cv::solvePnPRefineLM(in_X, in_x, K, dist, rvec, tvec);
+  if (!found) {
+    cv::Mat inliers;
+    // OpenCV's RANSAC draws from a fixed seed: the same frames give the same result.
+    if (!cv::solvePnPRansac(model_X, model_x, K, dist, rvec, tvec, false, 200,
+                            static_cast<float>(s.reprojection_threshold_px), 0.999, inliers, cv::SOLVEPNP_EPNP))
+      return r;
+    r.inliers = inliers.rows;
+    if (r.inliers < s.min_flow_matches) return r;
+    in_X.clear();
+    in_x.clear();
+    for (int k = 0; k < inliers.rows; ++k) {
+      const int j = inliers.at<int>(k);
+      in_X.push_back(model_X[j]);
+      in_x.push_back(model_x[j]);
+    }
+    cv::solvePnPRefineLM(in_X, in_x, K, dist, rvec, tvec);
+  }
   std::vector<cv::Point2f> projected;
   cv::projectPoints(X, rvec, tvec, K, dist, projected);
   std::vector<char> flagged(X.size(), 0);
@@ -243,12 +274,51 @@ ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& pr
   const int n_flagged = static_cast<int>(std::count(flagged.begin(), flagged.end(), 1));
   if (n_flagged > s.max_removed_share * static_cast<double>(X.size())) return r;  // the motion is wrong, not the world
   for (std::size_t k = 0; k < X.size(); ++k)
-    if (flagged[k]) keep[idx[k]] = 0;
+    if (flagged[k]) {
+      keep[idx[k]] = 0;
+      r.removed_points.push_back(x[k]);
+      r.removed_motion.push_back(x[k] - projected[k]);
+    }
   r.checked = true;
   r.removed = n_flagged;
   r.rvec = cv::Vec3d(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
   r.tvec = cv::Vec3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
   return r;
+}
+
+std::vector<Detection> movingRegions(const ReprojectionResult& r, const DynamicSettings& s) {
+  std::vector<Detection> out;
+  const std::size_t n = r.removed_points.size();
+  if (s.moving_region_min_points <= 0 || n < static_cast<std::size_t>(s.moving_region_min_points)) return out;
+  // Connected components of the "near and alike" graph (a few hundred points at most).
+  std::vector<int> parent(n);
+  for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<int>(i);
+  auto root = [&](int i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  const double link2 = s.moving_region_link_px * s.moving_region_link_px;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const cv::Point2f d = r.removed_points[i] - r.removed_points[j];
+      if (d.dot(d) > link2) continue;
+      const double mi = cv::norm(r.removed_motion[i]), mj = cv::norm(r.removed_motion[j]);
+      if (cv::norm(r.removed_motion[i] - r.removed_motion[j]) > std::max(2.0, 0.5 * std::max(mi, mj))) continue;
+      parent[root(static_cast<int>(i))] = root(static_cast<int>(j));
+    }
+  std::vector<std::vector<cv::Point2f>> groups(n);
+  for (std::size_t i = 0; i < n; ++i) groups[root(static_cast<int>(i))].push_back(r.removed_points[i]);
+  const float m = static_cast<float>(s.moving_region_margin_px);
+  for (const auto& g : groups) {
+    if (static_cast<int>(g.size()) < s.moving_region_min_points) continue;
+    cv::Rect2f box = cv::boundingRect(g);
+    Detection d;
+    d.class_name = kMovingClass;
+    d.score = 1.0f;
+    d.box = cv::Rect2f(box.x - m, box.y - m, box.width + 2 * m, box.height + 2 * m);
+    out.push_back(d);
+  }
+  return out;
 }
 
 }  // namespace ilslam

@@ -5,6 +5,7 @@
 // pyramidal LK optical flow, a fundamental matrix by RANSAC from matches outside dynamic regions, and keypoints
 // farther than a threshold from their epipolar line removed. Degenerate geometry is detected and handled.
 #include <opencv2/core.hpp>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -38,11 +39,24 @@ struct DynamicSettings {
   // distance it sees motion along the epipolar lines too (a person walking the way the camera moves).
   bool reprojection = true;
   double reprojection_threshold_px = 2.0;
+  // With a predicted motion (the last frame-to-frame motion of the camera): keypoints within prior_gate_px of it
+  // refine it; taken when at least prior_min_share of the keypoints agree, else RANSAC on all.
+  double prior_gate_px = 8.0;
+  double prior_min_share = 0.3;
+  // Keypoints the reprojection check removed that lie together and move alike are one moving object the detector
+  // missed: their box becomes a dynamic region of class "moving" (this frame, then held like a detection), so that
+  // its slower parts and its lines go too. A group needs this many keypoints (0: no such regions).
+  int moving_region_min_points = 8;
+  double moving_region_link_px = 60.0;  // keypoints closer than this, with similar motion, are linked
+  double moving_region_margin_px = 8.0;
 };
+
+// Class name of the regions found by the geometric checks (DynamicSettings::moving_region_min_points).
+inline const std::string kMovingClass = "moving";
 
 // A detection of a dynamic class at or above the score.
 inline bool isDynamic(const Detection& d, const DynamicSettings& s) {
-  return d.score >= s.min_score && s.classes.count(d.class_name) > 0;
+  return d.score >= s.min_score && (s.classes.count(d.class_name) > 0 || d.class_name == kMovingClass);
 }
 
 // Mask (CV_8U, 255 = dynamic) of the detections of dynamic classes above the score.
@@ -75,24 +89,38 @@ FlowTracks trackToPreviousFrame(const cv::Mat& prev_gray, const cv::Mat& gray, c
 EpipolarResult epipolarCheck(const FlowTracks& flow, const cv::Mat& prev_mask,
                              const std::vector<cv::KeyPoint>& keypoints, std::vector<char>& keep,
                              const DynamicSettings& settings);
+// A camera motion from the previous frame to the current one: X_cur = R(rvec) X_prev + tvec.
+struct RigidMotion {
+  cv::Vec3d rvec, tvec;
+};
+
 struct ReprojectionResult {
   bool checked = false;  // a trusted motion was found and the points were judged
   int matches = 0;       // static keypoints with flow and depth used for the motion
   int inliers = 0;
   int removed = 0;
   cv::Vec3d rvec, tvec;  // the motion (previous camera to current, OpenCV's rotation vector), when checked
+  // Each removed keypoint's position and its motion beyond the camera's (observed - predicted), when checked.
+  std::vector<cv::Point2f> removed_points, removed_motion;
 };
+
+// Groups of removed keypoints that lie together (moving_region_link_px) and move alike (motions within 2 px or
+// half their size) with at least moving_region_min_points members, as boxes of class kMovingClass (grown by
+// moving_region_margin_px).
+std::vector<Detection> movingRegions(const ReprojectionResult& result, const DynamicSettings& settings);
 
 // A previous-frame pixel lifted with the nearest depth of its 3 x 3 neighbourhood (`prev_depth`, CV_32F metres;
 // raw pixels, K and dist as below); false without a measured depth.
 bool liftPrevious(const cv::Mat& prev_depth, cv::Point2f prev, const cv::Mat& K, const cv::Mat& dist, cv::Point3f& X);
 
 // Step 2b on the keypoints still kept: `prev_depth` (CV_32F metres, 0 = none) of the previous frame; K (3x3) and
-// dist (empty, or OpenCV's distortion coefficients) of the camera, keypoints and flow in raw image pixels.
+// dist (empty, or OpenCV's distortion coefficients) of the camera, keypoints and flow in raw image pixels; `prior`
+// the predicted motion, if any.
 // Keypoints without depth, on a depth edge or untracked count neither way.
 ReprojectionResult reprojectionCheck(const FlowTracks& flow, const cv::Mat& prev_depth, const cv::Mat& prev_mask,
                                      const cv::Mat& K, const cv::Mat& dist, const std::vector<cv::KeyPoint>& keypoints,
-                                     std::vector<char>& keep, const DynamicSettings& settings);
+                                     std::vector<char>& keep, const DynamicSettings& settings,
+                                     const std::optional<RigidMotion>& prior = std::nullopt);
 
 // Both steps at once.
 EpipolarResult epipolarCheck(const cv::Mat& prev_gray, const cv::Mat& prev_mask, const cv::Mat& gray,

@@ -11,8 +11,9 @@ namespace ilslam::cli {
 cv::Mat drawFramePicture(const cv::Mat& bgr, const TrackOutput& out, double threshold) {
   cv::Mat img = bgr.clone();
   const cv::Scalar green(60, 200, 60), red(40, 40, 230), orange(0, 150, 255), blue(230, 120, 30), cyan(220, 220, 0);
-  for (const auto& d : out.detections)
-    cv::rectangle(img, cv::Rect(d.box), cv::Scalar(0, 255, 255), 2);
+  for (const auto& d : out.detections)  // detector boxes yellow, moving regions found by geometry magenta
+    cv::rectangle(img, cv::Rect(d.box), d.class_name == kMovingClass ? cv::Scalar(255, 0, 255) : cv::Scalar(0, 255, 255), 2);
+  for (const auto& d : out.moving_regions) cv::rectangle(img, cv::Rect(d.box), cv::Scalar(255, 0, 255), 2);
   for (std::size_t i = 0; i < out.line_segments.size(); ++i) {
     const uint8_t s = out.line_status[i];
     const cv::Scalar c = s == 1 ? red : s == 2 ? orange : s == 3 ? cyan : blue;

@@ -355,7 +355,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
           if (keep[i] && mask.at<uint8_t>(y, x)) keep[i] = 0, ++out.removed_by_reprojection;
         }
         detection_memory_.hold(movers);
-        dets.insert(dets.end(), movers.begin(), movers.end());
+        if (settings_.collect_removal_details) out.moving_regions = movers;
       }
     }
   }
@@ -398,6 +398,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
                               tracker_->state() == TrackingState::NotInitialized;
   Tracker::Result r;
   if (!wait_for_check) r = tracker_->track(std::move(frame));
+  else ++frames_before_map_;
   out.tracking_ms = msSince(t0);
   // The camera's last frame-to-frame motion, the prior of the next frame's reprojection check.
   const bool tracked = r.state == TrackingState::Ok && !r.relocalised;
@@ -504,7 +505,7 @@ Trajectory System::keyFrameTrajectory() const {
 
 SystemStats System::stats() const {
   SystemStats s;
-  s.frames = tracker_->records().size();
+  s.frames = tracker_->records().size() + frames_before_map_;
   for (const auto& r : tracker_->records()) s.frames_tracked += r.tracked;
   s.keyframes = map_->keyFrameCount();
   s.map_points = map_->mapPointCount();

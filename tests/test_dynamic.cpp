@@ -252,6 +252,57 @@ TEST(ReprojectionCheck, JudgesNothingWithoutDepthOrStaticMatches) {
   EXPECT_EQ(std::count(keep.begin(), keep.end(), 0), 0);
 }
 
+TEST(ReprojectionCheck, TheCamerasLastMotionWinsOverAWalkerCoveringMostOfTheImage) {
+  // 60 walker points and only 30 static ones: the largest consensus is the walker's motion.
+  LiftedViews v = makeLiftedViews();
+  v.kps.resize(90);
+  v.flow.prev.resize(90);
+  v.flow.valid.resize(90);
+  v.on_walker.resize(90);
+  DynamicSettings s;
+  std::vector<char> keep(v.kps.size(), 1);
+  reprojectionCheck(v.flow, v.prev_depth, cv::Mat(), v.K, cv::Mat(), v.kps, keep, s);
+  const auto [ransac_on, ransac_off] = removedOnAndOff(v, keep);
+  EXPECT_GE(ransac_off, 10) << "without a prior the near static points are the outliers (far ones fit either)";
+  // With the camera's last motion as the prior, a little off (as a constant-velocity prediction is), the static
+  // points define the motion and the walker goes.
+  cv::Vec3d rv;
+  cv::Rodrigues(v.R, rv);
+  const RigidMotion prior{rv + cv::Vec3d(0, 0.002, 0), v.t + cv::Vec3d(0.004, -0.002, 0)};
+  keep.assign(v.kps.size(), 1);
+  const ReprojectionResult r = reprojectionCheck(v.flow, v.prev_depth, cv::Mat(), v.K, cv::Mat(), v.kps, keep, s, prior);
+  ASSERT_TRUE(r.checked);
+  const auto [on, off] = removedOnAndOff(v, keep);
+  EXPECT_GE(on, 57);
+  EXPECT_LE(off, 1);
+  EXPECT_LT(cv::norm(r.tvec - v.t), 0.002);
+  // A group of removed points moving alike becomes one moving region around the walker.
+  const std::vector<Detection> regions = movingRegions(r, s);
+  ASSERT_EQ(regions.size(), 1u);
+  EXPECT_EQ(regions[0].class_name, kMovingClass);
+  EXPECT_TRUE(isDynamic(regions[0], s));
+  int inside = 0;
+  for (std::size_t i = 0; i < v.kps.size(); ++i)
+    if (v.on_walker[i]) inside += regions[0].box.contains(v.kps[i].pt);
+  EXPECT_EQ(inside, 60);
+}
+
+TEST(ReprojectionCheck, ScatteredRemovalsMakeNoMovingRegion) {
+  ReprojectionResult r;
+  r.checked = true;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> ux(0, 640), uy(0, 480), um(-6, 6);
+  // 30 removed points, each moving its own way (depth errors, flow failures): no group of 8 alike.
+  for (int i = 0; i < 30; ++i) {
+    r.removed_points.emplace_back(ux(rng), uy(rng));
+    r.removed_motion.emplace_back(um(rng), um(rng));
+  }
+  DynamicSettings s;
+  EXPECT_TRUE(movingRegions(r, s).empty());
+  s.moving_region_min_points = 0;
+  EXPECT_TRUE(movingRegions(r, s).empty());
+}
+
 TEST(ReprojectionCheck, LinesOnTheWalkerGoAndStaticLinesSlidingAlongThemselvesStay) {
   LiftedViews v = makeLiftedViews();
   DynamicSettings s;

@@ -96,6 +96,7 @@ struct TrackOutput {
   std::vector<std::pair<cv::Point2f, cv::Point2f>> line_segments;
   std::vector<uint8_t> line_status;
   std::vector<Detection> detections;
+  std::vector<Detection> moving_regions;  // found by the reprojection check in this frame (class "moving")
 };
 
 struct SystemStats {
@@ -154,6 +155,7 @@ class System {
   std::unique_ptr<LocalMapper> mapper_;
   std::unique_ptr<Tracker> tracker_;
   std::uint64_t next_frame_id_ = 0;
+  std::size_t frames_before_map_ = 0;  // frames not tracked while the map waited for a checked frame
   std::atomic<bool> shut_down_{false};  // read by prefetchDetection, which may run on another thread
   using DetectionResult = std::pair<std::vector<Detection>, double>;  // detections, milliseconds of inference
   DetectionResult runDetector(const cv::Mat& bgr);  // one inference at a time (detector_mutex_)

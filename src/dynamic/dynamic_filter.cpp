@@ -236,7 +236,7 @@ ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& pr
   cv::Mat rvec, tvec;
   std::vector<cv::Point3f> in_X;
   std::vector<cv::Point2f> in_x;
-  bool found = false;
+  bool from_prior = false;  // the motion grew from the prior
   if (prior) {
     // Start from the motion the camera has been making: a person the detector missed may cover more of the
     // image than the static scene, and the largest consensus would then be the person's motion.
@@ -248,9 +248,9 @@ ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& pr
       cv::solvePnPRefineLM(in_X, in_x, K, dist, rvec, tvec);
     }
     r.inliers = inliersOf(rvec, tvec, s.reprojection_threshold_px, in_X, in_x);
-    found = r.inliers >= std::max<double>(s.min_flow_matches, s.prior_min_share * model_X.size());
+    from_prior = r.inliers >= std::max<double>(s.min_flow_matches, s.prior_min_share * model_X.size());
   }
-  if (!found) {
+  if (!from_prior) {
     cv::Mat inliers;
     // OpenCV's RANSAC draws from a fixed seed: the same frames give the same result.
     if (!cv::solvePnPRansac(model_X, model_x, K, dist, rvec, tvec, false, 200,
@@ -272,7 +272,10 @@ ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& pr
   std::vector<char> flagged(X.size(), 0);
   for (std::size_t k = 0; k < X.size(); ++k) flagged[k] = cv::norm(projected[k] - x[k]) > s.reprojection_threshold_px;
   const int n_flagged = static_cast<int>(std::count(flagged.begin(), flagged.end(), 1));
-  if (n_flagged > s.max_removed_share * static_cast<double>(X.size())) return r;  // the motion is wrong, not the world
+  // A motion that would remove most of the frame is more likely wrong than the world, unless the camera's own
+  // last motion confirmed it (then a person covering most of the image can go).
+  const double max_share = from_prior ? std::max(s.max_removed_share, 1.0 - s.prior_min_share) : s.max_removed_share;
+  if (n_flagged > max_share * static_cast<double>(X.size())) return r;
   for (std::size_t k = 0; k < X.size(); ++k)
     if (flagged[k]) {
       keep[idx[k]] = 0;

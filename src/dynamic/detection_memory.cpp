@@ -58,7 +58,13 @@ std::vector<Detection> DetectionMemory::update(const std::vector<Detection>& cur
 }
 
 void DetectionMemory::hold(const std::vector<Detection>& detections) {
-  for (const auto& d : detections) held_.push_back({d, 0});
+  for (const auto& d : detections) {
+    // The same object seen again replaces its held box (else boxes of one walker would pile up frame by frame).
+    std::erase_if(held_, [&](const Held& h) {
+      return h.detection.class_name == d.class_name && iou(h.detection.box, d.box) >= 0.3f;
+    });
+    held_.push_back({d, 0});
+  }
 }
 
 }  // namespace ilslam

@@ -29,7 +29,7 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("--detector-backend", o->backend, "auto, onnxruntime or opencv");
   cmd->add_flag("--async-detection", o->asynchronous, "never wait for the detector: use the latest finished boxes");
   cmd->add_flag("--segmentation", o->segmentation, "use instance masks (a -seg model) instead of boxes");
-  cmd->add_flag("--no-epipolar", o->no_epipolar, "skip the epipolar check (step 2)");
+  cmd->add_flag("--no-epipolar", o->no_epipolar, "skip the geometric checks (step 2: epipolar and reprojection)");
   cmd->add_option("--lines", o->lines, "line features: never, always or aware (default: settings, else aware)")
       ->check(CLI::IsMember({"never", "always", "aware"}));
   cmd->add_option("--save-frames", o->save_frames, "draw every N-th frame (points, boxes, lines, score) into OUT/frames");

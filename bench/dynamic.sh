@@ -12,7 +12,7 @@ PRESETS=("$@")
 [ ${#PRESETS[@]} -gt 0 ] || PRESETS=(walking_xyz walking_rpy walking_halfsphere walking_static sitting_xyz)
 field() { echo "$1" | sed -n "s/.*\"$2\":\([-0-9.e]*\).*/\1/p" | head -1; }
 
-printf '| sequence | mode | tracked | lost events | ATE RMSE (m) | ATE S.D. | RPE trans (m) | recall | false removals regions / epipolar | detector ms | frame ms | fps |\n'
+printf '| sequence | mode | tracked | lost events | ATE RMSE (m) | ATE S.D. | RPE trans (m) | recall | false removals regions / geometric checks | detector ms | frame ms | fps |\n'
 printf '|---|---|---|---|---|---|---|---|---|---|---|---|\n'
 for p in "${PRESETS[@]}"; do
   seq="$DATA/${p}_${LEN}s"

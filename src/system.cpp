@@ -108,6 +108,8 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
   get("dynamic", "epipolar_threshold_px", s.dynamic.epipolar_threshold_px);
   get("dynamic", "reprojection", s.dynamic.reprojection);
   get("dynamic", "reprojection_threshold_px", s.dynamic.reprojection_threshold_px);
+  get("dynamic", "prior_gate_px", s.dynamic.prior_gate_px);
+  get("dynamic", "moving_region_min_points", s.dynamic.moving_region_min_points);
   if (root["dynamic"] && root["dynamic"]["classes"]) {
     s.dynamic.classes.clear();
     for (const auto& c : root["dynamic"]["classes"]) {
@@ -160,11 +162,12 @@ std::string SystemSettings::toYaml() const {
   const std::string dyn = fmt::format(
       "dynamic:\n  enabled: {}\n  classes: [{}]\n  min_score: {}\n  use_masks: {}\n  hold_frames: {}\n  hold_grow_px: {}\n"
       "  epipolar: {}\n"
-      "  epipolar_threshold_px: {}\n  reprojection: {}\n  reprojection_threshold_px: {}\ndetector:\n  model: \"{}\"\n  backend: {}\n  input_size: {}\n  confidence: {}\n"
+      "  epipolar_threshold_px: {}\n  reprojection: {}\n  reprojection_threshold_px: {}\n  prior_gate_px: {}\n"
+      "  moving_region_min_points: {}\ndetector:\n  model: \"{}\"\n  backend: {}\n  input_size: {}\n  confidence: {}\n"
       "  nms_iou: {}\n  asynchronous: {}\n  async_margin_px: {}\n",
       dynamic.enabled, classes, dynamic.min_score, dynamic.use_masks, dynamic.hold_frames, dynamic.hold_grow_px,
       dynamic.epipolar, dynamic.epipolar_threshold_px, dynamic.reprojection, dynamic.reprojection_threshold_px,
-      detector.model.string(), detector.backend, detector.input_size, detector.confidence, detector.nms_iou,
+      dynamic.prior_gate_px, dynamic.moving_region_min_points, detector.model.string(), detector.backend, detector.input_size, detector.confidence, detector.nms_iou,
       detector.asynchronous, detector.async_margin_px);
   const std::string lin = fmt::format(
       "lines:\n  use: {}\n  c_base: {}\n  threshold: {}\n  sub_grid: {}\n  min_length_px: {}\n  half_resolution: {}\n"

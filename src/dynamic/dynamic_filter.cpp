@@ -237,7 +237,7 @@ ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& pr
   std::vector<cv::Point3f> in_X;
   std::vector<cv::Point2f> in_x;
   bool from_prior = false;  // the motion grew from the prior
-  if (prior) {
+  if (prior && s.prior_gate_px > 0) {
     // Start from the motion the camera has been making: a person the detector missed may cover more of the
     // image than the static scene, and the largest consensus would then be the person's motion.
     rvec = cv::Mat(prior->rvec, true);

@@ -40,7 +40,7 @@ struct DynamicSettings {
   bool reprojection = true;
   double reprojection_threshold_px = 2.0;
   // With a predicted motion (the last frame-to-frame motion of the camera): keypoints within prior_gate_px of it
-  // refine it; taken when at least prior_min_share of the keypoints agree, else RANSAC on all.
+  // refine it; taken when at least prior_min_share of the keypoints agree, else RANSAC on all (gate 0: no prior).
   double prior_gate_px = 8.0;
   double prior_min_share = 0.3;
   // Keypoints the reprojection check removed that lie together and move alike are one moving object the detector

@@ -363,8 +363,13 @@ TEST(DynamicSystem, OracleBoxesKeepTrackingAccurateWithPeopleWalking) {
       removed += system.track(f.rgb, f.depth, f.timestamp, in).removed_by_regions;
     }
     system.shutdown();
+    const Trajectory trajectory = system.cameraTrajectory();
+    EXPECT_EQ(system.stats().frames, ds.size());
     if (dynamic) {
       EXPECT_GT(removed, 0);
+      // The map starts on the second frame, the first one the geometric checks could see.
+      EXPECT_FALSE(trajectory.empty());
+      if (!trajectory.empty()) EXPECT_EQ(trajectory.front().timestamp, ds.load(1).timestamp);
     }
     return computeAte(readTrajectory(dir.path() / "groundtruth.txt"), system.cameraTrajectory()).stats.rmse;
   };

@@ -167,7 +167,8 @@ std::string SystemSettings::toYaml() const {
       "  nms_iou: {}\n  asynchronous: {}\n  async_margin_px: {}\n",
       dynamic.enabled, classes, dynamic.min_score, dynamic.use_masks, dynamic.hold_frames, dynamic.hold_grow_px,
       dynamic.epipolar, dynamic.epipolar_threshold_px, dynamic.reprojection, dynamic.reprojection_threshold_px,
-      dynamic.prior_gate_px, dynamic.moving_region_min_points, detector.model.string(), detector.backend, detector.input_size, detector.confidence, detector.nms_iou,
+      dynamic.prior_gate_px, dynamic.moving_region_min_points, detector.model.string(), detector.backend,
+      detector.input_size, detector.confidence, detector.nms_iou,
       detector.asynchronous, detector.async_margin_px);
   const std::string lin = fmt::format(
       "lines:\n  use: {}\n  c_base: {}\n  threshold: {}\n  sub_grid: {}\n  min_length_px: {}\n  half_resolution: {}\n"
@@ -344,7 +345,8 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
         cv::eigen2cv(Eigen::Matrix3d(last_motion_->rotation()), R);
         cv::Rodrigues(R, rvec);
         const Eigen::Vector3d t = last_motion_->translation();
-        prior = RigidMotion{cv::Vec3d(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)), cv::Vec3d(t.x(), t.y(), t.z())};
+        prior = RigidMotion{cv::Vec3d(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)),
+                            cv::Vec3d(t.x(), t.y(), t.z())};
       }
       reprojection = reprojectionCheck(flow, prev_depth_, prev_mask_, cam.cameraMatrix(),
                                        cam.distorted() ? cam.distortionCoeffs() : cv::Mat(), raw, keep, dyn, prior);
@@ -354,7 +356,8 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
       if (!movers.empty() && input.dynamic_mask.empty()) {
         mask = mask | dynamicRegionMask(movers, bgr.size(), dyn);
         for (std::size_t i = 0; i < raw.size(); ++i) {
-          const int x = std::clamp(cvRound(raw[i].pt.x), 0, mask.cols - 1), y = std::clamp(cvRound(raw[i].pt.y), 0, mask.rows - 1);
+          const int x = std::clamp(cvRound(raw[i].pt.x), 0, mask.cols - 1);
+          const int y = std::clamp(cvRound(raw[i].pt.y), 0, mask.rows - 1);
           if (keep[i] && mask.at<uint8_t>(y, x)) keep[i] = 0, ++out.removed_by_reprojection;
         }
         detection_memory_.hold(movers);

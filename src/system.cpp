@@ -17,6 +17,15 @@
 namespace ilslam {
 namespace {
 
+// A pose change in the form the reprojection check takes (OpenCV rotation vector and translation).
+RigidMotion rigidMotionOf(const Eigen::Isometry3d& T) {
+  cv::Mat R, rvec;
+  cv::eigen2cv(Eigen::Matrix3d(T.rotation()), R);
+  cv::Rodrigues(R, rvec);
+  const Eigen::Vector3d t = T.translation();
+  return {cv::Vec3d(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)), cv::Vec3d(t.x(), t.y(), t.z())};
+}
+
 double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -193,6 +202,8 @@ System::System(const SystemSettings& settings)
     : settings_(settings), extractor_(settings.orb), line_extractor_(settings.lines, settings.camera) {
   settings_.camera.validate();
   sensor_ = makeSensor(settings_, extractor_);
+  camera_K_ = settings_.camera.cameraMatrix();
+  if (settings_.camera.distorted()) camera_dist_ = settings_.camera.distortionCoeffs();
   map_ = std::make_unique<Map>();
   settings_.mapping.lines = settings_.lines;
   settings_.mapping.line_optimisation = settings_.line_optimisation;
@@ -317,10 +328,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
     }
     auto removeInRegions = [&] {
       in_region.assign(raw.size(), 0);
-      for (std::size_t i = 0; i < raw.size(); ++i) {
-        const int x = std::clamp(cvRound(raw[i].pt.x), 0, mask.cols - 1), y = std::clamp(cvRound(raw[i].pt.y), 0, mask.rows - 1);
-        in_region[i] = mask.at<uint8_t>(y, x) != 0;
-      }
+      for (std::size_t i = 0; i < raw.size(); ++i) in_region[i] = inMask(mask, raw[i].pt);
       keep.assign(in_region.begin(), in_region.end());
       for (auto& k : keep) k = !k;
       return static_cast<int>(std::count(in_region.begin(), in_region.end(), 1));
@@ -338,28 +346,16 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
       out.removed_by_epipolar = epipolar.removed;
     }
     if (dyn.epipolar && dyn.reprojection) {
-      const PinholeCamera& cam = settings_.camera;
-      std::optional<RigidMotion> prior;
-      if (last_motion_) {  // constant velocity, as tracking predicts it
-        cv::Mat R, rvec;
-        cv::eigen2cv(Eigen::Matrix3d(last_motion_->rotation()), R);
-        cv::Rodrigues(R, rvec);
-        const Eigen::Vector3d t = last_motion_->translation();
-        prior = RigidMotion{cv::Vec3d(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)),
-                            cv::Vec3d(t.x(), t.y(), t.z())};
-      }
-      reprojection = reprojectionCheck(flow, prev_depth_, prev_mask_, cam.cameraMatrix(),
-                                       cam.distorted() ? cam.distortionCoeffs() : cv::Mat(), raw, keep, dyn, prior);
+      std::optional<RigidMotion> prior;  // constant velocity, as tracking predicts it
+      if (last_motion_) prior = rigidMotionOf(*last_motion_);
+      reprojection = reprojectionCheck(flow, prev_depth_, prev_mask_, camera_K_, camera_dist_, raw, keep, dyn, prior);
       out.removed_by_reprojection = reprojection.removed;
       // A group of keypoints moving alike is an object the detector missed: its region goes, and is held.
       const std::vector<Detection> movers = movingRegions(reprojection, dyn);
       if (!movers.empty() && input.dynamic_mask.empty()) {
         mask = mask | dynamicRegionMask(movers, bgr.size(), dyn);
-        for (std::size_t i = 0; i < raw.size(); ++i) {
-          const int x = std::clamp(cvRound(raw[i].pt.x), 0, mask.cols - 1);
-          const int y = std::clamp(cvRound(raw[i].pt.y), 0, mask.rows - 1);
-          if (keep[i] && mask.at<uint8_t>(y, x)) keep[i] = 0, ++out.removed_by_reprojection;
-        }
+        for (std::size_t i = 0; i < raw.size(); ++i)
+          if (keep[i] && inMask(mask, raw[i].pt)) keep[i] = 0, ++out.removed_by_reprojection;
         detection_memory_.hold(movers);
         if (settings_.collect_removal_details) out.moving_regions = movers;
       }
@@ -459,10 +455,8 @@ std::vector<LineFeature> System::extractStaticLines(LineCandidates candidates, c
     if (!candidates.flow.empty()) {
       out.lines_removed_by_epipolar =
           epipolarCheckLines(all, candidates.flow, epipolar, dyn, settings_.line_epipolar, removal);
-      const PinholeCamera& cam = settings_.camera;
-      out.lines_removed_by_epipolar += reprojectionCheckLines(
-          all, candidates.flow, prev_depth_, cam.cameraMatrix(), cam.distorted() ? cam.distortionCoeffs() : cv::Mat(),
-          reprojection, dyn, settings_.line_epipolar, removal);
+      out.lines_removed_by_epipolar += reprojectionCheckLines(all, candidates.flow, prev_depth_, camera_K_, camera_dist_,
+                                                              reprojection, dyn, settings_.line_epipolar, removal);
     }
   }
   std::vector<LineFeature> kept;

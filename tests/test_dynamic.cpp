@@ -232,10 +232,10 @@ TEST(ReprojectionCheck, SeesMotionAlongTheEpipolarLinesThatTheEpipolarDistanceMi
   EXPECT_GE(on, 57);   // of 60
   EXPECT_LE(off, 4);   // of 400 static
   EXPECT_EQ(r.removed, on + off);
-  EXPECT_LT(cv::norm(r.tvec - v.t), 0.002);  // the camera's motion, not the walker's
+  EXPECT_LT(cv::norm(r.motion.tvec - v.t), 0.002);  // the camera's motion, not the walker's
   cv::Vec3d rv;
   cv::Rodrigues(v.R, rv);
-  EXPECT_LT(cv::norm(r.rvec - rv), 0.001);
+  EXPECT_LT(cv::norm(r.motion.rvec - rv), 0.001);
 }
 
 TEST(ReprojectionCheck, JudgesNothingWithoutDepthOrStaticMatches) {
@@ -275,7 +275,7 @@ TEST(ReprojectionCheck, TheCamerasLastMotionWinsOverAWalkerCoveringMostOfTheImag
   const auto [on, off] = removedOnAndOff(v, keep);
   EXPECT_GE(on, 57);
   EXPECT_LE(off, 1);
-  EXPECT_LT(cv::norm(r.tvec - v.t), 0.002);
+  EXPECT_LT(cv::norm(r.motion.tvec - v.t), 0.002);
   // A group of removed points moving alike becomes one moving region around the walker.
   const std::vector<Detection> regions = movingRegions(r, s);
   ASSERT_EQ(regions.size(), 1u);

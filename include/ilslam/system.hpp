@@ -149,6 +149,7 @@ class System {
 
   SystemSettings settings_;
   SensorModel sensor_;
+  cv::Mat camera_K_, camera_dist_;  // for the geometric checks on raw pixels (dist empty: undistorted camera)
   OrbExtractor extractor_;
   LineExtractor line_extractor_;
   std::unique_ptr<Map> map_;

@@ -22,4 +22,7 @@ int cocoClassIndex(const std::string& name);
 // Intersection over union of two boxes.
 float iou(const cv::Rect2f& a, const cv::Rect2f& b);
 
+// The box grown by m pixels on every side.
+inline cv::Rect2f grown(const cv::Rect2f& b, float m) { return {b.x - m, b.y - m, b.width + 2 * m, b.height + 2 * m}; }
+
 }  // namespace ilslam

@@ -24,6 +24,11 @@ bool medianShift(const cv::Rect2f& box, const FlowTracks& flow, const std::vecto
   return true;
 }
 
+// A detection of the same class overlapping a held one (IoU >= 0.3) is the same object.
+bool sameObject(const Detection& a, const Detection& b) {
+  return a.class_name == b.class_name && iou(a.box, b.box) >= 0.3f;
+}
+
 }  // namespace
 
 std::vector<Detection> DetectionMemory::update(const std::vector<Detection>& current, const FlowTracks& flow,
@@ -38,15 +43,12 @@ std::vector<Detection> DetectionMemory::update(const std::vector<Detection>& cur
   for (Held& h : held_) {
     bool seen = false;
     for (const auto& d : current)
-      seen = seen || (isDynamic(d, dynamic) && d.class_name == h.detection.class_name &&
-                      iou(d.box, h.detection.box) >= 0.3f);
+      seen = seen || (isDynamic(d, dynamic) && sameObject(d, h.detection));
     if (seen || h.missed + 1 > dynamic.hold_frames) continue;
     ++h.missed;
     cv::Point2f shift;
     if (medianShift(h.detection.box, flow, keypoints, shift)) h.detection.box += shift;
-    const float g = static_cast<float>(dynamic.hold_grow_px);
-    h.detection.box = cv::Rect2f(h.detection.box.x - g, h.detection.box.y - g, h.detection.box.width + 2 * g,
-                                 h.detection.box.height + 2 * g);
+    h.detection.box = grown(h.detection.box, static_cast<float>(dynamic.hold_grow_px));
     h.detection.mask.release();  // a mask from frames ago no longer fits; the box does, with its margin
     out.push_back(h.detection);
     next.push_back(h);
@@ -60,9 +62,7 @@ std::vector<Detection> DetectionMemory::update(const std::vector<Detection>& cur
 void DetectionMemory::hold(const std::vector<Detection>& detections) {
   for (const auto& d : detections) {
     // The same object seen again replaces its held box (else boxes of one walker would pile up frame by frame).
-    std::erase_if(held_, [&](const Held& h) {
-      return h.detection.class_name == d.class_name && iou(h.detection.box, d.box) >= 0.3f;
-    });
+    std::erase_if(held_, [&](const Held& h) { return sameObject(h.detection, d); });
     held_.push_back({d, 0});
   }
 }

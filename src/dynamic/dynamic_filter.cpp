@@ -17,11 +17,7 @@ cv::Mat dynamicRegionMask(const std::vector<Detection>& dets, cv::Size size, con
       mask |= d.mask;
       continue;
     }
-    cv::Rect2f b = d.box;
-    b.x -= static_cast<float>(s.box_margin_px);
-    b.y -= static_cast<float>(s.box_margin_px);
-    b.width += static_cast<float>(2 * s.box_margin_px);
-    b.height += static_cast<float>(2 * s.box_margin_px);
+    const cv::Rect2f b = grown(d.box, static_cast<float>(s.box_margin_px));
     const cv::Rect r = cv::Rect(cv::Point(static_cast<int>(std::floor(b.x)), static_cast<int>(std::floor(b.y))),
                                 cv::Point(static_cast<int>(std::ceil(b.br().x)), static_cast<int>(std::ceil(b.br().y)))) &
                        cv::Rect(0, 0, size.width, size.height);
@@ -160,10 +156,6 @@ EpipolarResult epipolarCheck(const FlowTracks& tracks, const cv::Mat& prev_mask,
   return r;
 }
 
-}  // namespace ilslam
-
-namespace ilslam {
-
 namespace {
 // Depth at p: the nearest measured depth of its 3 x 3 neighbourhood. A corner on a depth edge is usually the
 // silhouette of the nearer surface and moves with it (the rule lines use too); 0 when nothing is measured.
@@ -180,18 +172,21 @@ float nearestDepthAt(const cv::Mat& depth, cv::Point2f p) {
 }
 }  // namespace
 
-bool liftPrevious(const cv::Mat& prev_depth, cv::Point2f p, const cv::Mat& K, const cv::Mat& dist, cv::Point3f& X) {
-  const float z = nearestDepthAt(prev_depth, p);
-  if (z <= 0.0f) return false;
-  cv::Point2f u = p;  // undistorted pixel
-  if (!dist.empty()) {
-    std::vector<cv::Point2f> in{p}, out;
-    cv::undistortPoints(in, out, K, dist, cv::noArray(), K);
-    u = out[0];
-  }
+std::vector<char> liftPrevious(const cv::Mat& prev_depth, const std::vector<cv::Point2f>& prev, const cv::Mat& K,
+                               const cv::Mat& dist, std::vector<cv::Point3f>& X) {
+  std::vector<cv::Point2f> und = prev;  // undistorted pixels, all at once
+  if (!dist.empty() && !prev.empty()) cv::undistortPoints(prev, und, K, dist, cv::noArray(), K);
   const cv::Matx33d Km(K);
-  X = cv::Point3f(static_cast<float>((u.x - Km(0, 2)) * z / Km(0, 0)), static_cast<float>((u.y - Km(1, 2)) * z / Km(1, 1)), z);
-  return true;
+  std::vector<char> lifted(prev.size(), 0);
+  X.assign(prev.size(), cv::Point3f());
+  for (std::size_t k = 0; k < prev.size(); ++k) {
+    const float z = nearestDepthAt(prev_depth, prev[k]);
+    if (z <= 0.0f) continue;
+    X[k] = cv::Point3f(static_cast<float>((und[k].x - Km(0, 2)) * z / Km(0, 0)),
+                       static_cast<float>((und[k].y - Km(1, 2)) * z / Km(1, 1)), z);
+    lifted[k] = 1;
+  }
+  return lifted;
 }
 
 ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& prev_depth, const cv::Mat& prev_mask,
@@ -200,26 +195,26 @@ ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& pr
                                      const std::optional<RigidMotion>& prior) {
   ReprojectionResult r;
   if (tracks.empty() || prev_depth.empty() || prev_depth.type() != CV_32FC1) return r;
-  // Kept keypoints with flow and a depth in the previous frame: 3D there, 2D here.
+  // Kept keypoints with flow and a depth in the previous frame: 3D there (X), 2D here (x); those outside the
+  // previous frame's dynamic regions also estimate the motion (model_X, model_x).
+  std::vector<std::size_t> tracked;
+  std::vector<cv::Point2f> prev;
+  for (std::size_t i = 0; i < kps.size(); ++i)
+    if (keep[i] && tracks.valid[i]) tracked.push_back(i), prev.push_back(tracks.prev[i]);
+  std::vector<cv::Point3f> lifted_X;
+  const std::vector<char> lifted = liftPrevious(prev_depth, prev, K, dist, lifted_X);
   std::vector<std::size_t> idx;
-  std::vector<cv::Point3f> X;
-  std::vector<cv::Point2f> x;
-  std::vector<char> for_model;
-  for (std::size_t i = 0; i < kps.size(); ++i) {
-    if (!keep[i] || !tracks.valid[i]) continue;
-    const cv::Point2f p = tracks.prev[i];
-    cv::Point3f P;
-    if (!liftPrevious(prev_depth, p, K, dist, P)) continue;
+  std::vector<cv::Point3f> X, model_X;
+  std::vector<cv::Point2f> x, model_x;
+  for (std::size_t k = 0; k < tracked.size(); ++k) {
+    if (!lifted[k]) continue;
+    const std::size_t i = tracked[k];
     idx.push_back(i);
-    X.push_back(P);
+    X.push_back(lifted_X[k]);
     x.push_back(kps[i].pt);
-    const bool was_dynamic = !prev_mask.empty() && prev_mask.at<uint8_t>(cvRound(p.y), cvRound(p.x)) != 0;
-    for_model.push_back(!was_dynamic);
+    const bool was_dynamic = !prev_mask.empty() && prev_mask.at<uint8_t>(cvRound(prev[k].y), cvRound(prev[k].x)) != 0;
+    if (!was_dynamic) model_X.push_back(lifted_X[k]), model_x.push_back(kps[i].pt);
   }
-  std::vector<cv::Point3f> model_X;
-  std::vector<cv::Point2f> model_x;
-  for (std::size_t k = 0; k < X.size(); ++k)
-    if (for_model[k]) model_X.push_back(X[k]), model_x.push_back(x[k]);
   r.matches = static_cast<int>(model_X.size());
   if (r.matches < std::max(s.min_flow_matches, 6)) return r;
   // Inliers of a motion among the model points, within `gate` pixels.
@@ -284,8 +279,8 @@ ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& pr
     }
   r.checked = true;
   r.removed = n_flagged;
-  r.rvec = cv::Vec3d(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
-  r.tvec = cv::Vec3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));
+  r.motion = RigidMotion{cv::Vec3d(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)),
+                         cv::Vec3d(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2))};
   return r;
 }
 
@@ -314,11 +309,10 @@ std::vector<Detection> movingRegions(const ReprojectionResult& r, const DynamicS
   const float m = static_cast<float>(s.moving_region_margin_px);
   for (const auto& g : groups) {
     if (static_cast<int>(g.size()) < s.moving_region_min_points) continue;
-    cv::Rect2f box = cv::boundingRect(g);
     Detection d;
     d.class_name = kMovingClass;
     d.score = 1.0f;
-    d.box = cv::Rect2f(box.x - m, box.y - m, box.width + 2 * m, box.height + 2 * m);
+    d.box = grown(cv::Rect2f(cv::boundingRect(g)), m);
     out.push_back(d);
   }
   return out;

@@ -4,6 +4,7 @@
 // step 2 checks the rest against the epipolar geometry of the previous frame (DS-SLAM): keypoints tracked back by
 // pyramidal LK optical flow, a fundamental matrix by RANSAC from matches outside dynamic regions, and keypoints
 // farther than a threshold from their epipolar line removed. Degenerate geometry is detected and handled.
+#include <algorithm>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <set>
@@ -59,6 +60,12 @@ inline bool isDynamic(const Detection& d, const DynamicSettings& s) {
   return d.score >= s.min_score && (s.classes.count(d.class_name) > 0 || d.class_name == kMovingClass);
 }
 
+// Whether the mask (CV_8U, non-zero = dynamic) is set at the pixel nearest to p (clamped into the image).
+inline bool inMask(const cv::Mat& mask, cv::Point2f p) {
+  const int x = std::clamp(cvRound(p.x), 0, mask.cols - 1), y = std::clamp(cvRound(p.y), 0, mask.rows - 1);
+  return mask.at<uint8_t>(y, x) != 0;
+}
+
 // Mask (CV_8U, 255 = dynamic) of the detections of dynamic classes above the score.
 cv::Mat dynamicRegionMask(const std::vector<Detection>& detections, cv::Size size, const DynamicSettings& settings);
 
@@ -89,6 +96,11 @@ FlowTracks trackToPreviousFrame(const cv::Mat& prev_gray, const cv::Mat& gray, c
 EpipolarResult epipolarCheck(const FlowTracks& flow, const cv::Mat& prev_mask,
                              const std::vector<cv::KeyPoint>& keypoints, std::vector<char>& keep,
                              const DynamicSettings& settings);
+// Both steps at once.
+EpipolarResult epipolarCheck(const cv::Mat& prev_gray, const cv::Mat& prev_mask, const cv::Mat& gray,
+                             const std::vector<cv::KeyPoint>& keypoints, std::vector<char>& keep,
+                             const DynamicSettings& settings);
+
 // A camera motion from the previous frame to the current one: X_cur = R(rvec) X_prev + tvec.
 struct RigidMotion {
   cv::Vec3d rvec, tvec;
@@ -99,32 +111,27 @@ struct ReprojectionResult {
   int matches = 0;       // static keypoints with flow and depth used for the motion
   int inliers = 0;
   int removed = 0;
-  cv::Vec3d rvec, tvec;  // the motion (previous camera to current, OpenCV's rotation vector), when checked
+  RigidMotion motion;    // the camera's motion, when checked
   // Each removed keypoint's position and its motion beyond the camera's (observed - predicted), when checked.
   std::vector<cv::Point2f> removed_points, removed_motion;
 };
 
-// Groups of removed keypoints that lie together (moving_region_link_px) and move alike (motions within 2 px or
-// half their size) with at least moving_region_min_points members, as boxes of class kMovingClass (grown by
-// moving_region_margin_px).
-std::vector<Detection> movingRegions(const ReprojectionResult& result, const DynamicSettings& settings);
-
-// A previous-frame pixel lifted with the nearest depth of its 3 x 3 neighbourhood (`prev_depth`, CV_32F metres;
-// raw pixels, K and dist as below); false without a measured depth.
-bool liftPrevious(const cv::Mat& prev_depth, cv::Point2f prev, const cv::Mat& K, const cv::Mat& dist, cv::Point3f& X);
+// Previous-frame pixels (raw) lifted to 3D with the nearest measured depth of their 3 x 3 neighbourhood
+// (`prev_depth`, CV_32F metres; K and dist as below); lifted[k] = 0 where nothing is measured (X[k] undefined).
+std::vector<char> liftPrevious(const cv::Mat& prev_depth, const std::vector<cv::Point2f>& prev, const cv::Mat& K,
+                               const cv::Mat& dist, std::vector<cv::Point3f>& X);
 
 // Step 2b on the keypoints still kept: `prev_depth` (CV_32F metres, 0 = none) of the previous frame; K (3x3) and
 // dist (empty, or OpenCV's distortion coefficients) of the camera, keypoints and flow in raw image pixels; `prior`
-// the predicted motion, if any.
-// Keypoints without depth, on a depth edge or untracked count neither way.
+// the predicted motion, if any. Keypoints without a measured depth or untracked count neither way.
 ReprojectionResult reprojectionCheck(const FlowTracks& flow, const cv::Mat& prev_depth, const cv::Mat& prev_mask,
                                      const cv::Mat& K, const cv::Mat& dist, const std::vector<cv::KeyPoint>& keypoints,
                                      std::vector<char>& keep, const DynamicSettings& settings,
                                      const std::optional<RigidMotion>& prior = std::nullopt);
 
-// Both steps at once.
-EpipolarResult epipolarCheck(const cv::Mat& prev_gray, const cv::Mat& prev_mask, const cv::Mat& gray,
-                             const std::vector<cv::KeyPoint>& keypoints, std::vector<char>& keep,
-                             const DynamicSettings& settings);
+// Groups of removed keypoints that lie together (moving_region_link_px) and move alike (motions within 2 px or
+// half their size) with at least moving_region_min_points members, as boxes of class kMovingClass (grown by
+// moving_region_margin_px).
+std::vector<Detection> movingRegions(const ReprojectionResult& result, const DynamicSettings& settings);
 
 }  // namespace ilslam

@@ -9,10 +9,7 @@ namespace ilslam {
 int samplesInMask(const LineFeature& l, const cv::Mat& mask) {
   if (mask.empty()) return 0;
   int n = 0;
-  for (const auto& p : l.raw_samples) {
-    const int x = std::clamp(cvRound(p.x), 0, mask.cols - 1), y = std::clamp(cvRound(p.y), 0, mask.rows - 1);
-    n += mask.at<uint8_t>(y, x) != 0;
-  }
+  for (const auto& p : l.raw_samples) n += inMask(mask, p);
   return n;
 }
 
@@ -23,6 +20,17 @@ std::vector<cv::Point2f> lineSamplePoints(const std::vector<LineFeature>& lines)
     for (const auto& p : l.raw_samples) pts.push_back(p);
   return pts;
 }
+
+namespace {
+// Unit image direction S -> E of the line's raw samples; false for a degenerate line.
+bool rawDirection(const LineFeature& l, cv::Point2f& u) {
+  u = l.raw_samples[LineFeature::kSamples - 1] - l.raw_samples[0];
+  const double len = std::hypot(u.x, u.y);
+  if (len < 1e-6) return false;
+  u *= static_cast<float>(1.0 / len);
+  return true;
+}
+}  // namespace
 
 int epipolarCheckLines(const std::vector<LineFeature>& lines, const FlowTracks& flow, const EpipolarResult& model,
                        const DynamicSettings& dyn, const LineEpipolarSettings& ls, std::vector<LineRemoval>& removal) {
@@ -35,10 +43,8 @@ int epipolarCheckLines(const std::vector<LineFeature>& lines, const FlowTracks& 
   for (std::size_t i = 0; i < lines.size(); ++i) {
     if (removal[i] != LineRemoval::Kept) continue;
     const auto& l = lines[i];
-    cv::Point2f u = l.raw_samples[4] - l.raw_samples[0];
-    const double len = std::hypot(u.x, u.y);
-    if (len < 1e-6) continue;
-    u *= static_cast<float>(1.0 / len);
+    cv::Point2f u;
+    if (!rawDirection(l, u)) continue;
     int beyond = 0;
     for (int k = 0; k < LineFeature::kSamples; ++k) {
       const std::size_t f = i * LineFeature::kSamples + k;
@@ -74,32 +80,34 @@ int epipolarCheckLines(const std::vector<LineFeature>& lines, const FlowTracks& 
 }
 
 int reprojectionCheckLines(const std::vector<LineFeature>& lines, const FlowTracks& flow, const cv::Mat& prev_depth,
-                           const cv::Mat& K, const cv::Mat& dist, const ReprojectionResult& motion,
+                           const cv::Mat& K, const cv::Mat& dist, const ReprojectionResult& result,
                            const DynamicSettings& dyn, const LineEpipolarSettings& ls, std::vector<LineRemoval>& removal) {
-  if (!motion.checked || flow.empty() || flow.prev.size() != lines.size() * LineFeature::kSamples) return 0;
+  if (!result.checked || flow.empty() || flow.prev.size() != lines.size() * LineFeature::kSamples) return 0;
+  // Every tracked sample of a still kept line lifted and moved at once; where[f] = its place in `projected`.
+  std::vector<std::size_t> tracked;
+  std::vector<cv::Point2f> prev;
+  for (std::size_t f = 0; f < flow.prev.size(); ++f)
+    if (flow.valid[f] && removal[f / LineFeature::kSamples] == LineRemoval::Kept)
+      tracked.push_back(f), prev.push_back(flow.prev[f]);
+  std::vector<cv::Point3f> lifted_X, X;
+  const std::vector<char> lifted = liftPrevious(prev_depth, prev, K, dist, lifted_X);
+  std::vector<int> where(flow.prev.size(), -1);
+  for (std::size_t k = 0; k < tracked.size(); ++k)
+    if (lifted[k]) where[tracked[k]] = static_cast<int>(X.size()), X.push_back(lifted_X[k]);
+  if (X.empty()) return 0;
+  std::vector<cv::Point2f> projected;
+  cv::projectPoints(X, result.motion.rvec, result.motion.tvec, K, dist, projected);
   int removed = 0;
   for (std::size_t i = 0; i < lines.size(); ++i) {
     if (removal[i] != LineRemoval::Kept) continue;
     const auto& l = lines[i];
-    cv::Point2f u = l.raw_samples[4] - l.raw_samples[0];
-    const double len = std::hypot(u.x, u.y);
-    if (len < 1e-6) continue;
-    u *= static_cast<float>(1.0 / len);
-    std::vector<cv::Point3f> X;
-    std::vector<cv::Point2f> cur;
-    for (int k = 0; k < LineFeature::kSamples; ++k) {
-      const std::size_t f = i * LineFeature::kSamples + k;
-      cv::Point3f P;
-      if (!flow.valid[f] || !liftPrevious(prev_depth, flow.prev[f], K, dist, P)) continue;
-      X.push_back(P);
-      cur.push_back(l.raw_samples[k]);
-    }
-    if (static_cast<int>(X.size()) < ls.min_samples) continue;
-    std::vector<cv::Point2f> projected;
-    cv::projectPoints(X, motion.rvec, motion.tvec, K, dist, projected);
+    cv::Point2f u;
+    if (!rawDirection(l, u)) continue;
     int beyond = 0;
-    for (std::size_t k = 0; k < X.size(); ++k) {
-      const cv::Point2f d = projected[k] - cur[k];
+    for (int k = 0; k < LineFeature::kSamples; ++k) {
+      const int j = where[i * LineFeature::kSamples + k];
+      if (j < 0) continue;
+      const cv::Point2f d = projected[j] - l.raw_samples[k];
       beyond += std::abs(d.x * u.y - d.y * u.x) > dyn.reprojection_threshold_px;
     }
     if (beyond >= ls.min_samples) {

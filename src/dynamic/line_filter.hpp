@@ -39,7 +39,7 @@ int epipolarCheckLines(const std::vector<LineFeature>& lines, const FlowTracks& 
 // the points' reprojection check found; the error is measured across the line (along it is the flow's aperture
 // slide). Samples without flow or depth count neither way. Sets removal[i] = Epipolar; returns the number removed.
 int reprojectionCheckLines(const std::vector<LineFeature>& lines, const FlowTracks& flow, const cv::Mat& prev_depth,
-                           const cv::Mat& K, const cv::Mat& dist, const ReprojectionResult& motion,
+                           const cv::Mat& K, const cv::Mat& dist, const ReprojectionResult& result,
                            const DynamicSettings& dynamic, const LineEpipolarSettings& settings,
                            std::vector<LineRemoval>& removal);
 

@@ -111,6 +111,9 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
   get("dynamic", "enabled", s.dynamic.enabled);
   get("dynamic", "min_score", s.dynamic.min_score);
   get("dynamic", "use_masks", s.dynamic.use_masks);
+  get("dynamic", "box_depth_margin_m", s.dynamic.box_depth_margin_m);
+  get("dynamic", "box_depth_edge_px", s.dynamic.box_depth_edge_px);
+  get("dynamic", "reextract_below", s.dynamic.reextract_below);
   get("dynamic", "hold_frames", s.dynamic.hold_frames);
   get("dynamic", "hold_grow_px", s.dynamic.hold_grow_px);
   get("dynamic", "epipolar", s.dynamic.epipolar);
@@ -169,12 +172,14 @@ std::string SystemSettings::toYaml() const {
   std::string classes;
   for (const auto& c : dynamic.classes) classes += (classes.empty() ? "" : ", ") + ("\"" + c + "\"");
   const std::string dyn = fmt::format(
-      "dynamic:\n  enabled: {}\n  classes: [{}]\n  min_score: {}\n  use_masks: {}\n  hold_frames: {}\n  hold_grow_px: {}\n"
+      "dynamic:\n  enabled: {}\n  classes: [{}]\n  min_score: {}\n  use_masks: {}\n  box_depth_margin_m: {}\n"
+      "  box_depth_edge_px: {}\n  reextract_below: {}\n  hold_frames: {}\n  hold_grow_px: {}\n"
       "  epipolar: {}\n"
       "  epipolar_threshold_px: {}\n  reprojection: {}\n  reprojection_threshold_px: {}\n  prior_gate_px: {}\n"
       "  moving_region_min_points: {}\ndetector:\n  model: \"{}\"\n  backend: {}\n  input_size: {}\n  confidence: {}\n"
       "  nms_iou: {}\n  asynchronous: {}\n  async_margin_px: {}\n",
-      dynamic.enabled, classes, dynamic.min_score, dynamic.use_masks, dynamic.hold_frames, dynamic.hold_grow_px,
+      dynamic.enabled, classes, dynamic.min_score, dynamic.use_masks, dynamic.box_depth_margin_m,
+      dynamic.box_depth_edge_px, dynamic.reextract_below, dynamic.hold_frames, dynamic.hold_grow_px,
       dynamic.epipolar, dynamic.epipolar_threshold_px, dynamic.reprojection, dynamic.reprojection_threshold_px,
       dynamic.prior_gate_px, dynamic.moving_region_min_points, detector.model.string(), detector.backend,
       detector.input_size, detector.confidence, detector.nms_iou,
@@ -308,6 +313,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
                                  (settings_.line_use == LineUse::Aware && last_mode_ == FeatureMode::PointLine);
   if (sync_detection.valid() && likely_point_line) early = lineCandidates(gray);
   if (dyn.enabled) {
+    int in_boxes = 0;  // keypoints inside the dynamic boxes, before their refinement by depth
     if (!input.dynamic_mask.empty()) {
       mask = input.dynamic_mask;
     } else {
@@ -324,7 +330,16 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
         region.box_margin_px += settings_.detector.async_margin_px;
       }
       dets = detection_memory_.update(dets, flow, raw, dyn);
-      mask = dynamicRegionMask(dets, bgr.size(), region);
+      mask = dynamicRegionMask(dets, bgr.size(), region, depth);
+      // Re-extraction is decided on the whole boxes: how much of the feature budget the objects and their
+      // surroundings took, not how much depth gave back (else the refinement would re-extract less and keep fewer
+      // static keypoints).
+      if (region.box_depth_margin_m > 0) {
+        DynamicSettings boxes = region;
+        boxes.box_depth_margin_m = 0;
+        const cv::Mat box_mask = dynamicRegionMask(dets, bgr.size(), boxes);
+        for (const auto& kp : raw) in_boxes += inMask(box_mask, kp.pt);
+      }
     }
     auto removeInRegions = [&] {
       in_region.assign(raw.size(), 0);
@@ -334,7 +349,8 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
       return static_cast<int>(std::count(in_region.begin(), in_region.end(), 1));
     };
     out.removed_by_regions = removeInRegions();
-    if (static_cast<int>(raw.size()) - out.removed_by_regions < dyn.reextract_below && out.removed_by_regions > 0) {
+    in_boxes = std::max(in_boxes, out.removed_by_regions);
+    if (static_cast<int>(raw.size()) - in_boxes < dyn.reextract_below && in_boxes > 0) {
       extractor_.extract(gray, raw, desc, mask);  // the feature budget to the static part only
       out.reextracted = true;
       removeInRegions();  // nothing should fall inside now; kept for corners at the mask's border
@@ -353,7 +369,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
       // A group of keypoints moving alike is an object the detector missed: its region goes, and is held.
       const std::vector<Detection> movers = movingRegions(reprojection, dyn);
       if (!movers.empty() && input.dynamic_mask.empty()) {
-        mask = mask | dynamicRegionMask(movers, bgr.size(), dyn);
+        mask = mask | dynamicRegionMask(movers, bgr.size(), dyn, depth);
         for (std::size_t i = 0; i < raw.size(); ++i)
           if (keep[i] && inMask(mask, raw[i].pt)) keep[i] = 0, ++out.removed_by_reprojection;
         detection_memory_.hold(movers);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -73,6 +74,37 @@ TEST(DynamicRegions, BoxesOfDynamicClassesAboveTheScore) {
   person.mask = cv::Mat(100, 100, CV_8U, cv::Scalar(0));
   cv::circle(person.mask, {20, 25}, 5, cv::Scalar(255), -1);
   EXPECT_EQ(cv::countNonZero(dynamicRegionMask({person}, cv::Size(100, 100), s)), cv::countNonZero(person.mask));
+}
+
+TEST(DynamicRegions, WithDepthABoxKeepsWhatIsClearlyBehindItsObject) {
+  // A person (an upright ellipse at 1.5 m) in a box over a wall at 3.5 m, a desk at 1.2 m in front of their legs,
+  // and a hole without depth in the wall.
+  const cv::Size size(200, 200);
+  cv::Mat depth(size, CV_32F, cv::Scalar(3.5f));
+  cv::ellipse(depth, {100, 100}, {25, 70}, 0, 0, 360, cv::Scalar(1.5f), -1);
+  depth(cv::Rect(50, 140, 100, 30)).setTo(1.2f);
+  depth(cv::Rect(55, 40, 8, 8)).setTo(0.0f);
+  const Detection person{0, "person", 0.9f, cv::Rect2f(50, 25, 100, 150), cv::Mat()};
+  DynamicSettings s;
+  EXPECT_NEAR(objectDepth(depth, cv::Rect(50, 25, 100, 150)), 1.5f, 1e-6);
+  const cv::Mat m = dynamicRegionMask({person}, size, s, depth);
+  auto at = [&](int x, int y) { return m.at<uint8_t>(y, x) != 0; };
+  EXPECT_TRUE(at(100, 100));           // the person
+  EXPECT_TRUE(at(100, 155));           // the desk in front of them: not behind, so it stays
+  EXPECT_TRUE(at(58, 43));             // no depth: unknown, stays
+  EXPECT_TRUE(at(100 + 25 + 8, 100));  // the wall within the edge margin of the silhouette
+  EXPECT_FALSE(at(140, 40));           // the wall, far from the silhouette, is kept
+  EXPECT_FALSE(at(20, 100));           // outside the box
+  EXPECT_FALSE(at(145, 120));          // and beside them
+  // Without the margin or without depth: the whole box, as the paper.
+  EXPECT_EQ(cv::countNonZero(dynamicRegionMask({person}, size, s)), 100 * 150);
+  s.box_depth_margin_m = 0;
+  EXPECT_EQ(cv::countNonZero(dynamicRegionMask({person}, size, s, depth)), 100 * 150);
+  // A box whose centre is mostly unmeasured has nothing to judge by: the whole box.
+  s.box_depth_margin_m = 0.5;
+  depth(cv::Rect(80, 40, 40, 80)).setTo(0.0f);
+  EXPECT_FLOAT_EQ(objectDepth(depth, cv::Rect(50, 25, 100, 150)), 0.0f);
+  EXPECT_EQ(cv::countNonZero(dynamicRegionMask({person}, size, s, depth)), 100 * 150);
 }
 
 namespace {
@@ -377,6 +409,65 @@ TEST(DynamicSystem, OracleBoxesKeepTrackingAccurateWithPeopleWalking) {
   std::printf("walking_static 2 s: ATE %.4f m with removal, %.4f m without\n", with, without);
   EXPECT_LT(with, 0.015);
   EXPECT_LT(with, without);
+}
+
+TEST(DynamicSystem, BoxesRefinedByDepthKeepTheBackgroundAndStillRemoveThePeople) {
+  // The sim's ground-truth masks tell which keypoints lie on people.
+  test::TempDir dir;
+  sim::SimOptions o;
+  sim::applyPreset("walking_xyz", o);
+  o.seconds = 1.0;
+  o.actors.kind = "articulated";
+  sim::renderSequence(o, dir.path());
+  const auto ds = TumDataset::open(dir.path());
+  const auto detections = DetectionsFile::read(dir.path() / "detections.txt");
+  struct Count {
+    int static_points = 0, static_in_regions = 0, static_kept = 0, people = 0, people_kept = 0, reextracted = 0;
+  };
+  auto run = [&](double margin_m) {
+    SystemSettings settings;
+    settings.deterministic = true;
+    settings.collect_removal_details = true;
+    settings.dynamic.box_depth_margin_m = margin_m;
+    System system(settings);
+    Count c;
+    for (std::size_t i = 0; i < ds.size(); ++i) {
+      const RgbdFrame f = ds.load(i);
+      const auto dets = detections.at(f.timestamp);
+      FrameInput in;
+      in.detections = &dets;
+      const TrackOutput out = system.track(f.rgb, f.depth, f.timestamp, in);
+      c.reextracted += out.reextracted;
+      const cv::Mat truth = cv::imread((dir.path() / "masks" / ds.record(i).rgb.filename()).string(), cv::IMREAD_UNCHANGED);
+      EXPECT_FALSE(truth.empty());
+      if (truth.empty()) continue;
+      for (std::size_t k = 0; k < out.raw_points.size(); ++k) {
+        const bool person = inMask(truth, out.raw_points[k]);
+        c.static_points += !person;
+        c.static_in_regions += !person && out.removal[k] == 1;
+        c.static_kept += !person && out.removal[k] == 0;
+        c.people += person;
+        c.people_kept += person && out.removal[k] == 0;
+      }
+    }
+    system.shutdown();
+    return c;
+  };
+  const Count boxes = run(0.0), refined = run(0.5);
+  std::printf("walking_xyz 1 s: static keypoints removed by regions %d of %d (whole boxes), %d of %d (refined); "
+              "keypoints on people kept %d of %d, %d of %d\n",
+              boxes.static_in_regions, boxes.static_points, refined.static_in_regions, refined.static_points,
+              boxes.people_kept, boxes.people, refined.people_kept, refined.people);
+  std::printf("static keypoints kept %d / %d, frames re-extracted %d / %d\n", boxes.static_kept, refined.static_kept,
+              boxes.reextracted, refined.reextracted);
+  ASSERT_GT(boxes.static_in_regions, 0);
+  ASSERT_GT(refined.people, 0);
+  // Re-extraction is decided on the whole boxes in both, so the refinement can only give keypoints back.
+  EXPECT_EQ(refined.reextracted, boxes.reextracted);
+  EXPECT_LT(double(refined.static_in_regions) / refined.static_points,
+            0.9 * double(boxes.static_in_regions) / boxes.static_points);
+  EXPECT_GT(refined.static_kept, boxes.static_kept);
+  EXPECT_LT(double(refined.people_kept) / refined.people, 0.02);
 }
 
 TEST(DynamicSystem, MissingDetectorModelFailsAtStartUp) {

@@ -9,8 +9,27 @@
 
 namespace ilslam {
 
-cv::Mat dynamicRegionMask(const std::vector<Detection>& dets, cv::Size size, const DynamicSettings& s) {
+float objectDepth(const cv::Mat& depth, const cv::Rect& box) {
+  const cv::Rect centre = cv::Rect(box.x + box.width / 3, box.y + box.height * 15 / 100, std::max(1, box.width / 3),
+                                   std::max(1, box.height * 45 / 100)) &
+                          cv::Rect(0, 0, depth.cols, depth.rows);
+  std::vector<float> d;
+  d.reserve(static_cast<std::size_t>(centre.area()));
+  for (int y = centre.y; y < centre.br().y; ++y) {
+    const float* row = depth.ptr<float>(y);
+    for (int x = centre.x; x < centre.br().x; ++x)
+      if (row[x] > 0 && std::isfinite(row[x])) d.push_back(row[x]);
+  }
+  // Less than a quarter measured: the centre is not a surface to judge by.
+  if (d.empty() || d.size() * 4 < static_cast<std::size_t>(centre.area())) return 0.0f;
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return d[d.size() / 2];
+}
+
+cv::Mat dynamicRegionMask(const std::vector<Detection>& dets, cv::Size size, const DynamicSettings& s,
+                          const cv::Mat& depth) {
   cv::Mat mask(size, CV_8U, cv::Scalar(0));
+  const bool by_depth = s.box_depth_margin_m > 0 && !depth.empty() && depth.size() == size && depth.type() == CV_32F;
   for (const auto& d : dets) {
     if (!isDynamic(d, s)) continue;
     if (s.use_masks && !d.mask.empty() && d.mask.size() == size) {
@@ -21,7 +40,20 @@ cv::Mat dynamicRegionMask(const std::vector<Detection>& dets, cv::Size size, con
     const cv::Rect r = cv::Rect(cv::Point(static_cast<int>(std::floor(b.x)), static_cast<int>(std::floor(b.y))),
                                 cv::Point(static_cast<int>(std::ceil(b.br().x)), static_cast<int>(std::ceil(b.br().y)))) &
                        cv::Rect(0, 0, size.width, size.height);
-    if (r.area() > 0) mask(r).setTo(255);
+    if (r.area() <= 0) continue;
+    const float object = by_depth ? objectDepth(depth, r) : 0.0f;
+    if (object <= 0) {
+      mask(r).setTo(255);
+      continue;
+    }
+    // The object and whatever is not clearly behind it (nearer, or unmeasured), grown by the edge margin: a corner
+    // on the silhouette sees the object in its patch, and depth and colour are not perfectly registered.
+    cv::Mat near = (depth(r) <= object + static_cast<float>(s.box_depth_margin_m)) | (depth(r) <= 0);
+    if (s.box_depth_edge_px > 0)
+      cv::dilate(near, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * s.box_depth_edge_px + 1,
+                                                                                   2 * s.box_depth_edge_px + 1)));
+    cv::Mat roi = mask(r);
+    roi |= near;
   }
   return mask;
 }

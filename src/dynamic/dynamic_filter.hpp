@@ -21,6 +21,11 @@ struct DynamicSettings {
   float min_score = 0.25f;
   bool use_masks = false;                    // instance masks instead of boxes, when the detections carry them
   double box_margin_px = 0.0;                // grow boxes by this much (async detection uses older boxes)
+  // A box is a rectangle, the object is not: with depth, box pixels clearly behind the object (deeper than the
+  // median depth of the box's centre by more than box_depth_margin_m) are not part of the region, except within
+  // box_depth_edge_px of the object's silhouette (0: whole boxes, as the paper).
+  double box_depth_margin_m = 0.5;
+  int box_depth_edge_px = 10;
   // A dynamic detection missed in later frames is kept this many frames, moved with the flow inside it and grown
   // by hold_grow_px per frame (detection_memory.hpp); 0: only the current frame's detections count.
   int hold_frames = 10;
@@ -66,8 +71,15 @@ inline bool inMask(const cv::Mat& mask, cv::Point2f p) {
   return mask.at<uint8_t>(y, x) != 0;
 }
 
-// Mask (CV_8U, 255 = dynamic) of the detections of dynamic classes above the score.
-cv::Mat dynamicRegionMask(const std::vector<Detection>& detections, cv::Size size, const DynamicSettings& settings);
+// Mask (CV_8U, 255 = dynamic) of the detections of dynamic classes above the score. With `depth` (CV_32F metres,
+// 0 = none, the image's size) boxes lose the pixels clearly behind their object (box_depth_margin_m).
+cv::Mat dynamicRegionMask(const std::vector<Detection>& detections, cv::Size size, const DynamicSettings& settings,
+                          const cv::Mat& depth = cv::Mat());
+
+// The object's depth in a box: the median measured depth of the box's centre (the middle third of its width, the
+// rows from 15 % to 60 % of its height: the torso of a standing or sitting person, above a desk in front of them).
+// 0 when too little of it is measured.
+float objectDepth(const cv::Mat& depth, const cv::Rect& box);
 
 enum class EpipolarOutcome { Checked, NoPreviousFrame, TooFewMatches, NoMotion, Degenerate, Untrusted };
 const char* toString(EpipolarOutcome o);

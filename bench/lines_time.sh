@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# The cost of the modes where points suffice: extraction + tracking per frame of never / always / aware, runs
+# alternated (never, always, aware, never, ...) so that slow phases of the machine hit every mode alike, median of
+# the runs' means. The sim's boxes (--detections) stand in for the detector, whose own run time on the shared cores
+# would otherwise dominate the noise (bench/lines.sh has the same columns with the real detector).
+# Usage: bash bench/lines_time.sh [RUNS] [FRAMES] [PRESET...]   (30 s sequences in $ILSLAM_BENCH_DATA)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BIN=build/bin/ilslam
+DATA=${ILSLAM_BENCH_DATA:-$HOME/.cache/ilslam/bench}
+RUNS=${1:-3}
+FRAMES=${2:-450}
+shift 2 || shift $# || true
+PRESETS=("$@")
+[ ${#PRESETS[@]} -gt 0 ] || PRESETS=(sitting_static sitting_xyz static_xyz)
+OUT=$(mktemp -d)
+trap 'rm -rf "$OUT"' EXIT
+printf '| sequence | never ms: median [runs] | always | aware | always / never | aware / never | aware Point-Line |\n'
+printf '|---|---|---|---|---|---|---|\n'
+for p in "${PRESETS[@]}"; do
+  seq="$DATA/${p}_30s"
+  [ -f "$seq/meta.json" ] || "$BIN" sim --preset "$p" --seconds 30 --out "$seq" > /dev/null
+  declare -A ms=()
+  share=0
+  for k in $(seq "$RUNS"); do
+    for mode in never always aware; do
+      "$BIN" run --dataset "$seq" --out "$OUT/r" --deterministic --max-frames "$FRAMES" --lines "$mode" \
+        --detections "$seq/detections.txt" > "$OUT/log" 2>&1
+      read -r t s < <(python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print('%.2f %.1f' % (d['time_ms']['extraction_plus_tracking']['mean'], 100*d['lines']['point_line_share']))" "$OUT/r/stats.json")
+      ms[$mode]="${ms[$mode]:-} $t"
+      [ "$mode" = aware ] && share=$s
+    done
+  done
+  median() { printf '%s\n' $1 | sort -n | awk '{v[NR]=$1} END {printf "%s", v[int((NR+1)/2)]}'; }
+  n=$(median "${ms[never]}"); a=$(median "${ms[always]}"); w=$(median "${ms[aware]}")
+  printf '| %s | %s [%s] | %s [%s] | %s [%s] | %.2f | %.2f | %s %% |\n' "$p" "$n" "${ms[never]# }" "$a" "${ms[always]# }" \
+    "$w" "${ms[aware]# }" "$(python3 -c "print($a / $n)")" "$(python3 -c "print($w / $n)")" "$share"
+  unset ms
+done

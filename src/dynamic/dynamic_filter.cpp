@@ -50,7 +50,7 @@ cv::Mat dynamicRegionMask(const std::vector<Detection>& dets, cv::Size size, con
     // on the silhouette sees the object in its patch, and depth and colour are not perfectly registered.
     cv::Mat near = (depth(r) <= object + static_cast<float>(s.box_depth_margin_m)) | (depth(r) <= 0);
     if (s.box_depth_edge_px > 0)
-      cv::dilate(near, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * s.box_depth_edge_px + 1,
+      cv::dilate(near, near, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * s.box_depth_edge_px + 1,
                                                                                    2 * s.box_depth_edge_px + 1)));
     cv::Mat roi = mask(r);
     roi |= near;

@@ -11,7 +11,7 @@ RUNS=${1:-3}
 FRAMES=${2:-450}
 shift 2 || shift $# || true
 PRESETS=("$@")
-[ ${#PRESETS[@]} -gt 0 ] || PRESETS=(walking_xyz walking_rpy walking_halfsphere walking_static sitting_xyz)
+[ ${#PRESETS[@]} -gt 0 ] || PRESETS=(walking_xyz walking_rpy walking_halfsphere walking_static sitting_xyz lowtex_walking)
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
 printf '| sequence | never ATE (mm): median [runs] | always | aware |\n|---|---|---|---|\n'

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The cost of the modes where points suffice: extraction + tracking per frame of never / always / aware, runs
 # alternated (never, always, aware, never, ...) so that slow phases of the machine hit every mode alike, median of
-# the runs' means. The sim's boxes (--detections) stand in for the detector, whose own run time on the shared cores
-# would otherwise dominate the noise (bench/lines.sh has the same columns with the real detector).
+# the runs' means; real YOLOv8n-320 detector, --deterministic. (Not the sim's boxes: they also box the seated
+# people that YOLOv8n never finds in the sim, and the thresholds calibrated with the detector then put every frame
+# in Point-Line mode.)
 # Usage: bash bench/lines_time.sh [RUNS] [FRAMES] [PRESET...]   (30 s sequences in $ILSLAM_BENCH_DATA)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,8 +25,7 @@ for p in "${PRESETS[@]}"; do
   share=0
   for k in $(seq "$RUNS"); do
     for mode in never always aware; do
-      "$BIN" run --dataset "$seq" --out "$OUT/r" --deterministic --max-frames "$FRAMES" --lines "$mode" \
-        --detections "$seq/detections.txt" > "$OUT/log" 2>&1
+      "$BIN" run --dataset "$seq" --out "$OUT/r" --deterministic --max-frames "$FRAMES" --lines "$mode" > "$OUT/log" 2>&1
       read -r t s < <(python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print('%.2f %.1f' % (d['time_ms']['extraction_plus_tracking']['mean'], 100*d['lines']['point_line_share']))" "$OUT/r/stats.json")
       ms[$mode]="${ms[$mode]:-} $t"
       [ "$mode" = aware ] && share=$s

@@ -2,6 +2,8 @@
 // system on a short walking sequence with the sim's oracle boxes.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -468,6 +470,22 @@ TEST(DynamicSystem, BoxesRefinedByDepthKeepTheBackgroundAndStillRemoveThePeople)
             0.9 * double(boxes.static_in_regions) / boxes.static_points);
   EXPECT_GT(refined.static_kept, boxes.static_kept);
   EXPECT_LT(double(refined.people_kept) / refined.people, 0.02);
+}
+
+TEST(DynamicSystem, SettingsFilesCarryTheBoxRefinementAndReextraction) {
+  test::TempDir dir;
+  SystemSettings s;
+  s.dynamic.box_depth_margin_m = 0.3;
+  s.dynamic.box_depth_edge_px = 4;
+  s.dynamic.reextract_below = 300;
+  {
+    std::ofstream f(dir.path() / "s.yaml");
+    f << s.toYaml();
+  }
+  const SystemSettings r = SystemSettings::load(dir.path() / "s.yaml");
+  EXPECT_DOUBLE_EQ(r.dynamic.box_depth_margin_m, 0.3);
+  EXPECT_EQ(r.dynamic.box_depth_edge_px, 4);
+  EXPECT_EQ(r.dynamic.reextract_below, 300);
 }
 
 TEST(DynamicSystem, MissingDetectorModelFailsAtStartUp) {

@@ -313,9 +313,12 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
                                  (settings_.line_use == LineUse::Aware && last_mode_ == FeatureMode::PointLine);
   if (sync_detection.valid() && likely_point_line) early = lineCandidates(gray);
   if (dyn.enabled) {
-    int in_boxes = 0;  // keypoints inside the dynamic boxes, before their refinement by depth
+    // The regions before their refinement by depth. Re-extraction is decided on them: how much of the feature
+    // budget the objects and their surroundings took, not how much depth gave back (else the refinement would
+    // re-extract less and keep fewer static keypoints).
+    cv::Mat box_mask;
     if (!input.dynamic_mask.empty()) {
-      mask = input.dynamic_mask;
+      mask = box_mask = input.dynamic_mask;
     } else {
       DynamicSettings region = dyn;
       if (input.detections) {
@@ -330,16 +333,8 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
         region.box_margin_px += settings_.detector.async_margin_px;
       }
       dets = detection_memory_.update(dets, flow, raw, dyn);
-      mask = dynamicRegionMask(dets, bgr.size(), region, depth);
-      // Re-extraction is decided on the whole boxes: how much of the feature budget the objects and their
-      // surroundings took, not how much depth gave back (else the refinement would re-extract less and keep fewer
-      // static keypoints).
-      if (region.box_depth_margin_m > 0) {
-        DynamicSettings boxes = region;
-        boxes.box_depth_margin_m = 0;
-        const cv::Mat box_mask = dynamicRegionMask(dets, bgr.size(), boxes);
-        for (const auto& kp : raw) in_boxes += inMask(box_mask, kp.pt);
-      }
+      box_mask = dynamicRegionMask(dets, bgr.size(), region);
+      mask = region.box_depth_margin_m > 0 ? dynamicRegionMask(dets, bgr.size(), region, depth) : box_mask;
     }
     auto removeInRegions = [&] {
       in_region.assign(raw.size(), 0);
@@ -349,7 +344,8 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
       return static_cast<int>(std::count(in_region.begin(), in_region.end(), 1));
     };
     out.removed_by_regions = removeInRegions();
-    in_boxes = std::max(in_boxes, out.removed_by_regions);
+    const int in_boxes = static_cast<int>(
+        std::count_if(raw.begin(), raw.end(), [&](const cv::KeyPoint& kp) { return inMask(box_mask, kp.pt); }));
     if (static_cast<int>(raw.size()) - in_boxes < dyn.reextract_below && in_boxes > 0) {
       extractor_.extract(gray, raw, desc, mask);  // the feature budget to the static part only
       out.reextracted = true;

@@ -374,13 +374,31 @@ TEST(ReprojectionCheck, LinesOnTheWalkerGoAndStaticLinesSlidingAlongThemselvesSt
   EXPECT_EQ(removal[2], LineRemoval::Kept);
 }
 
+namespace {
+
+// A short sim sequence of a preset with articulated walkers (the kind the sim's boxes and masks cover best).
+void renderWalkers(const std::string& preset, double seconds, const fs::path& dir) {
+  sim::SimOptions o;
+  sim::applyPreset(preset, o);
+  o.seconds = seconds;
+  o.actors.kind = "articulated";
+  sim::renderSequence(o, dir);
+}
+
+// Frame i tracked with the sim's boxes as the detections.
+TrackOutput trackWithSimBoxes(System& system, const TumDataset& ds, const DetectionsFile& detections, std::size_t i) {
+  const RgbdFrame f = ds.load(i);
+  const auto dets = detections.at(f.timestamp);
+  FrameInput in;
+  in.detections = &dets;
+  return system.track(f.rgb, f.depth, f.timestamp, in);
+}
+
+}  // namespace
+
 TEST(DynamicSystem, OracleBoxesKeepTrackingAccurateWithPeopleWalking) {
   test::TempDir dir;
-  sim::SimOptions o;
-  sim::applyPreset("walking_static", o);
-  o.seconds = 2.0;
-  o.actors.kind = "articulated";
-  sim::renderSequence(o, dir.path());
+  renderWalkers("walking_static", 2.0, dir.path());
   const auto ds = TumDataset::open(dir.path());
   const auto detections = DetectionsFile::read(dir.path() / "detections.txt");
   auto run = [&](bool dynamic) {
@@ -389,13 +407,7 @@ TEST(DynamicSystem, OracleBoxesKeepTrackingAccurateWithPeopleWalking) {
     settings.dynamic.enabled = dynamic;
     System system(settings);
     int removed = 0;
-    for (std::size_t i = 0; i < ds.size(); ++i) {
-      const RgbdFrame f = ds.load(i);
-      const auto dets = detections.at(f.timestamp);
-      FrameInput in;
-      in.detections = &dets;
-      removed += system.track(f.rgb, f.depth, f.timestamp, in).removed_by_regions;
-    }
+    for (std::size_t i = 0; i < ds.size(); ++i) removed += trackWithSimBoxes(system, ds, detections, i).removed_by_regions;
     system.shutdown();
     const Trajectory trajectory = system.cameraTrajectory();
     EXPECT_EQ(system.stats().frames, ds.size());
@@ -416,11 +428,7 @@ TEST(DynamicSystem, OracleBoxesKeepTrackingAccurateWithPeopleWalking) {
 TEST(DynamicSystem, BoxesRefinedByDepthKeepTheBackgroundAndStillRemoveThePeople) {
   // The sim's ground-truth masks tell which keypoints lie on people.
   test::TempDir dir;
-  sim::SimOptions o;
-  sim::applyPreset("walking_xyz", o);
-  o.seconds = 1.0;
-  o.actors.kind = "articulated";
-  sim::renderSequence(o, dir.path());
+  renderWalkers("walking_xyz", 1.0, dir.path());
   const auto ds = TumDataset::open(dir.path());
   const auto detections = DetectionsFile::read(dir.path() / "detections.txt");
   struct Count {
@@ -434,11 +442,7 @@ TEST(DynamicSystem, BoxesRefinedByDepthKeepTheBackgroundAndStillRemoveThePeople)
     System system(settings);
     Count c;
     for (std::size_t i = 0; i < ds.size(); ++i) {
-      const RgbdFrame f = ds.load(i);
-      const auto dets = detections.at(f.timestamp);
-      FrameInput in;
-      in.detections = &dets;
-      const TrackOutput out = system.track(f.rgb, f.depth, f.timestamp, in);
+      const TrackOutput out = trackWithSimBoxes(system, ds, detections, i);
       c.reextracted += out.reextracted;
       const cv::Mat truth = cv::imread((dir.path() / "masks" / ds.record(i).rgb.filename()).string(), cv::IMREAD_UNCHANGED);
       EXPECT_FALSE(truth.empty());

@@ -122,6 +122,8 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
   get("dynamic", "reprojection_threshold_px", s.dynamic.reprojection_threshold_px);
   get("dynamic", "prior_gate_px", s.dynamic.prior_gate_px);
   get("dynamic", "moving_region_min_points", s.dynamic.moving_region_min_points);
+  get("dynamic", "moving_region_epipolar", s.dynamic.moving_region_epipolar);
+  get("dynamic", "moving_region_min_conditioning", s.dynamic.moving_region_min_conditioning);
   if (root["dynamic"] && root["dynamic"]["classes"]) {
     s.dynamic.classes.clear();
     for (const auto& c : root["dynamic"]["classes"]) {
@@ -176,12 +178,13 @@ std::string SystemSettings::toYaml() const {
       "  box_depth_edge_px: {}\n  reextract_below: {}\n  hold_frames: {}\n  hold_grow_px: {}\n"
       "  epipolar: {}\n"
       "  epipolar_threshold_px: {}\n  reprojection: {}\n  reprojection_threshold_px: {}\n  prior_gate_px: {}\n"
-      "  moving_region_min_points: {}\ndetector:\n  model: \"{}\"\n  backend: {}\n  input_size: {}\n  confidence: {}\n"
+      "  moving_region_min_points: {}\n  moving_region_epipolar: {}\n  moving_region_min_conditioning: {}\ndetector:\n  model: \"{}\"\n  backend: {}\n  input_size: {}\n  confidence: {}\n"
       "  nms_iou: {}\n  asynchronous: {}\n  async_margin_px: {}\n",
       dynamic.enabled, classes, dynamic.min_score, dynamic.use_masks, dynamic.box_depth_margin_m,
       dynamic.box_depth_edge_px, dynamic.reextract_below, dynamic.hold_frames, dynamic.hold_grow_px,
       dynamic.epipolar, dynamic.epipolar_threshold_px, dynamic.reprojection, dynamic.reprojection_threshold_px,
-      dynamic.prior_gate_px, dynamic.moving_region_min_points, detector.model.string(), detector.backend,
+      dynamic.prior_gate_px, dynamic.moving_region_min_points, dynamic.moving_region_epipolar,
+      dynamic.moving_region_min_conditioning, detector.model.string(), detector.backend,
       detector.input_size, detector.confidence, detector.nms_iou,
       detector.asynchronous, detector.async_margin_px);
   const std::string lin = fmt::format(
@@ -352,18 +355,25 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
       removeInRegions();  // nothing should fall inside now; kept for corners at the mask's border
       if (dyn.epipolar) flow = trackToPreviousFrame(prev_gray_, gray, raw);  // new keypoints, new flow
     }
+    std::vector<char> removed_by_epipolar;
     if (dyn.epipolar) {
+      const std::vector<char> before = keep;
       epipolar = epipolarCheck(flow, prev_mask_, raw, keep, dyn);
+      if (dyn.moving_region_epipolar) {
+        removed_by_epipolar.resize(raw.size());
+        for (std::size_t i = 0; i < raw.size(); ++i) removed_by_epipolar[i] = before[i] && !keep[i];
+      }
       out.epipolar = epipolar.outcome;
       out.removed_by_epipolar = epipolar.removed;
     }
     if (dyn.epipolar && dyn.reprojection) {
       std::optional<RigidMotion> prior;  // constant velocity, as tracking predicts it
       if (last_motion_) prior = rigidMotionOf(*last_motion_);
-      reprojection = reprojectionCheck(flow, prev_depth_, prev_mask_, camera_K_, camera_dist_, raw, keep, dyn, prior);
+      reprojection = reprojectionCheck(flow, prev_depth_, prev_mask_, camera_K_, camera_dist_, raw, keep, dyn, prior,
+                                       removed_by_epipolar);
       out.removed_by_reprojection = reprojection.removed;
       // A group of keypoints moving alike is an object the detector missed: its region goes, and is held.
-      const std::vector<Detection> movers = movingRegions(reprojection, dyn);
+      const std::vector<Detection> movers = movingRegions(reprojection, dyn, gray);
       if (!movers.empty() && input.dynamic_mask.empty()) {
         mask = mask | dynamicRegionMask(movers, bgr.size(), dyn, depth);
         for (std::size_t i = 0; i < raw.size(); ++i)

@@ -224,15 +224,19 @@ std::vector<char> liftPrevious(const cv::Mat& prev_depth, const std::vector<cv::
 ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& prev_depth, const cv::Mat& prev_mask,
                                      const cv::Mat& K, const cv::Mat& dist, const std::vector<cv::KeyPoint>& kps,
                                      std::vector<char>& keep, const DynamicSettings& s,
-                                     const std::optional<RigidMotion>& prior) {
+                                     const std::optional<RigidMotion>& prior, const std::vector<char>& removed_before) {
   ReprojectionResult r;
   if (tracks.empty() || prev_depth.empty() || prev_depth.type() != CV_32FC1) return r;
   // Kept keypoints with flow and a depth in the previous frame: 3D there (X), 2D here (x); those outside the
   // previous frame's dynamic regions also estimate the motion (model_X, model_x).
+  // Keypoints an earlier check removed are judged too (never used for the motion, never counted as removed
+  // here): a person moving across the epipolar lines loses its corners there, and its region is found only when
+  // those corners are grouped with the rest of it.
+  auto earlier = [&](std::size_t i) { return !removed_before.empty() && removed_before[i]; };
   std::vector<std::size_t> tracked;
   std::vector<cv::Point2f> prev;
   for (std::size_t i = 0; i < kps.size(); ++i)
-    if (keep[i] && tracks.valid[i]) tracked.push_back(i), prev.push_back(tracks.prev[i]);
+    if ((keep[i] || earlier(i)) && tracks.valid[i]) tracked.push_back(i), prev.push_back(tracks.prev[i]);
   std::vector<cv::Point3f> lifted_X;
   const std::vector<char> lifted = liftPrevious(prev_depth, prev, K, dist, lifted_X);
   std::vector<std::size_t> idx;
@@ -245,7 +249,7 @@ ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& pr
     X.push_back(lifted_X[k]);
     x.push_back(kps[i].pt);
     const bool was_dynamic = !prev_mask.empty() && prev_mask.at<uint8_t>(cvRound(prev[k].y), cvRound(prev[k].x)) != 0;
-    if (!was_dynamic) model_X.push_back(lifted_X[k]), model_x.push_back(kps[i].pt);
+    if (!was_dynamic && keep[i]) model_X.push_back(lifted_X[k]), model_x.push_back(kps[i].pt);
   }
   r.matches = static_cast<int>(model_X.size());
   if (r.matches < std::max(s.min_flow_matches, 6)) return r;
@@ -297,12 +301,15 @@ ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& pr
   std::vector<cv::Point2f> projected;
   cv::projectPoints(X, rvec, tvec, K, dist, projected);
   std::vector<char> flagged(X.size(), 0);
-  for (std::size_t k = 0; k < X.size(); ++k) flagged[k] = cv::norm(projected[k] - x[k]) > s.reprojection_threshold_px;
-  const int n_flagged = static_cast<int>(std::count(flagged.begin(), flagged.end(), 1));
+  int n_judged = 0, n_flagged = 0;  // among the keypoints still kept
+  for (std::size_t k = 0; k < X.size(); ++k) {
+    flagged[k] = cv::norm(projected[k] - x[k]) > s.reprojection_threshold_px;
+    if (keep[idx[k]]) ++n_judged, n_flagged += flagged[k];
+  }
   // A motion that would remove most of the frame is more likely wrong than the world, unless the camera's own
   // last motion confirmed it (then a person covering most of the image can go).
   const double max_share = from_prior ? std::max(s.max_removed_share, 1.0 - s.prior_min_share) : s.max_removed_share;
-  if (n_flagged > max_share * static_cast<double>(X.size())) return r;
+  if (n_flagged > max_share * static_cast<double>(n_judged)) return r;
   for (std::size_t k = 0; k < X.size(); ++k)
     if (flagged[k]) {
       keep[idx[k]] = 0;
@@ -316,10 +323,42 @@ ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& pr
   return r;
 }
 
-std::vector<Detection> movingRegions(const ReprojectionResult& r, const DynamicSettings& s) {
+double flowConditioning(const cv::Mat& gray, cv::Point2f p, int half) {
+  const int x0 = std::max(cvRound(p.x) - half, 1), x1 = std::min(cvRound(p.x) + half, gray.cols - 2);
+  const int y0 = std::max(cvRound(p.y) - half, 1), y1 = std::min(cvRound(p.y) + half, gray.rows - 2);
+  double gxx = 0, gxy = 0, gyy = 0;
+  for (int y = y0; y <= y1; ++y) {
+    const uint8_t* r0 = gray.ptr<uint8_t>(y - 1);
+    const uint8_t* r1 = gray.ptr<uint8_t>(y);
+    const uint8_t* r2 = gray.ptr<uint8_t>(y + 1);
+    for (int x = x0; x <= x1; ++x) {
+      const double gx = 0.5 * (r1[x + 1] - r1[x - 1]), gy = 0.5 * (r2[x] - r0[x]);
+      gxx += gx * gx, gxy += gx * gy, gyy += gy * gy;
+    }
+  }
+  const double tr = gxx + gyy, det = gxx * gyy - gxy * gxy;
+  if (tr <= 0) return 0;
+  const double disc = std::sqrt(std::max(0.0, 0.25 * tr * tr - det));
+  return (0.5 * tr - disc) / (0.5 * tr + disc);
+}
+
+std::vector<Detection> movingRegions(const ReprojectionResult& result, const DynamicSettings& s, const cv::Mat& gray) {
   std::vector<Detection> out;
+  if (s.moving_region_min_points <= 0 ||
+      result.removed_points.size() < static_cast<std::size_t>(s.moving_region_min_points))
+    return out;
+  // Keypoints on edges are left out: their flow cannot see motion along the edge, so a static edge whose flow slid
+  // along it looks like a group moving alike (the window frames of static_xyz did).
+  ReprojectionResult kept;
+  const ReprojectionResult& r = gray.empty() || s.moving_region_min_conditioning <= 0 ? result : kept;
+  if (&r == &kept)
+    for (std::size_t i = 0; i < result.removed_points.size(); ++i)
+      if (flowConditioning(gray, result.removed_points[i]) >= s.moving_region_min_conditioning) {
+        kept.removed_points.push_back(result.removed_points[i]);
+        kept.removed_motion.push_back(result.removed_motion[i]);
+      }
   const std::size_t n = r.removed_points.size();
-  if (s.moving_region_min_points <= 0 || n < static_cast<std::size_t>(s.moving_region_min_points)) return out;
+  if (n < static_cast<std::size_t>(s.moving_region_min_points)) return out;
   // Connected components of the "near and alike" graph (a few hundred points at most).
   std::vector<int> parent(n);
   for (std::size_t i = 0; i < n; ++i) parent[i] = static_cast<int>(i);

@@ -53,6 +53,12 @@ struct DynamicSettings {
   // missed: their box becomes a dynamic region of class "moving" (this frame, then held like a detection), so that
   // its slower parts and its lines go too. A group needs this many keypoints (0: no such regions).
   int moving_region_min_points = 8;
+  // Keypoints the epipolar check removed join the groups too (their motion measured against the reprojection
+  // check's camera motion): a person crossing the epipolar lines loses its corners to the epipolar check.
+  bool moving_region_epipolar = true;
+  // Only keypoints whose flow is well conditioned in both directions (flowConditioning at least this; 0: all)
+  // are grouped: on an edge the flow slides along it, and a static edge then looks like a group moving alike.
+  double moving_region_min_conditioning = 0.2;
   double moving_region_link_px = 60.0;  // keypoints closer than this, with similar motion, are linked
   double moving_region_margin_px = 8.0;
 };
@@ -124,7 +130,8 @@ struct ReprojectionResult {
   int inliers = 0;
   int removed = 0;
   RigidMotion motion;    // the camera's motion, when checked
-  // Each removed keypoint's position and its motion beyond the camera's (observed - predicted), when checked.
+  // Each removed keypoint's position and its motion beyond the camera's (observed - predicted), when checked;
+  // with `removed_before`, also the earlier removed ones that are off the motion.
   std::vector<cv::Point2f> removed_points, removed_motion;
 };
 
@@ -136,14 +143,26 @@ std::vector<char> liftPrevious(const cv::Mat& prev_depth, const std::vector<cv::
 // Step 2b on the keypoints still kept: `prev_depth` (CV_32F metres, 0 = none) of the previous frame; K (3x3) and
 // dist (empty, or OpenCV's distortion coefficients) of the camera, keypoints and flow in raw image pixels; `prior`
 // the predicted motion, if any. Keypoints without a measured depth or untracked count neither way.
+// `removed_before` (empty, or one flag per keypoint): keypoints an earlier check (the epipolar one) removed; they
+// neither estimate the motion nor count as removed here, but those off the motion are reported in removed_points
+// with the others, so that movingRegions sees all of a moving object's keypoints.
 ReprojectionResult reprojectionCheck(const FlowTracks& flow, const cv::Mat& prev_depth, const cv::Mat& prev_mask,
                                      const cv::Mat& K, const cv::Mat& dist, const std::vector<cv::KeyPoint>& keypoints,
                                      std::vector<char>& keep, const DynamicSettings& settings,
-                                     const std::optional<RigidMotion>& prior = std::nullopt);
+                                     const std::optional<RigidMotion>& prior = std::nullopt,
+                                     const std::vector<char>& removed_before = {});
+
+// Ratio of the smaller to the larger eigenvalue of the gradient structure tensor of `gray` (CV_8U) over the
+// (2 half + 1)^2 window around p, the window of the optical flow: near 0 on a straight edge, where Lucas-Kanade
+// cannot see motion along the edge (the aperture problem), near 1 on a corner or in 2D texture.
+double flowConditioning(const cv::Mat& gray, cv::Point2f p, int half = 7);
 
 // Groups of removed keypoints that lie together (moving_region_link_px) and move alike (motions within 2 px or
 // half their size) with at least moving_region_min_points members, as boxes of class kMovingClass (grown by
 // moving_region_margin_px).
-std::vector<Detection> movingRegions(const ReprojectionResult& result, const DynamicSettings& settings);
+// With `gray` (CV_8U, the current frame), keypoints whose flow is ill-conditioned (flowConditioning below
+// moving_region_min_conditioning: on an edge) are left out of the groups.
+std::vector<Detection> movingRegions(const ReprojectionResult& result, const DynamicSettings& settings,
+                                     const cv::Mat& gray = cv::Mat());
 
 }  // namespace ilslam

@@ -211,12 +211,14 @@ struct LiftedViews {
   cv::Vec3d t;
 };
 
-LiftedViews makeLiftedViews() {
+// across: the walker steps 4 cm downwards instead, across the epipolar lines, which the epipolar check sees.
+LiftedViews makeLiftedViews(bool across = false) {
   LiftedViews v;
   const cv::Vec3d yaw(0, 0.5 * CV_PI / 180.0, 0);
   cv::Rodrigues(yaw, v.R);
   v.t = cv::Vec3d(-0.03, 0.0, 0.002);  // previous camera to current: X_cur = R X_prev + t
-  const cv::Vec3d walker_step = v.R.t() * v.t * (4.0 / 3.0);  // R d parallel to t: epipolar-consistent
+  const cv::Vec3d walker_step =  // R d parallel to t: epipolar-consistent
+      across ? cv::Vec3d(0, 0.04, 0) : cv::Vec3d(v.R.t() * v.t * (4.0 / 3.0));
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> ux(-1.6, 1.6), uy(-1.1, 1.1), uz(1.5, 4.0), noise(-0.1, 0.1);
   cv::Mat taken(480, 640, CV_8U, cv::Scalar(0));
@@ -335,6 +337,78 @@ TEST(ReprojectionCheck, ScatteredRemovalsMakeNoMovingRegion) {
   EXPECT_TRUE(movingRegions(r, s).empty());
   s.moving_region_min_points = 0;
   EXPECT_TRUE(movingRegions(r, s).empty());
+}
+
+TEST(ReprojectionCheck, KeypointsTheEpipolarCheckRemovedJoinTheMovingRegion) {
+  // A walker crossing the epipolar lines: the epipolar check removes its points, so the reprojection check alone
+  // has nothing left to group, and the walker's region (and with it its lines and slower parts) was never found.
+  const LiftedViews v = makeLiftedViews(/*across=*/true);
+  DynamicSettings s;
+  std::vector<char> keep(v.kps.size(), 1);
+  epipolarCheck(v.flow, cv::Mat(), v.kps, keep, s);
+  const auto [epi_on, epi_off] = removedOnAndOff(v, keep);
+  ASSERT_GE(epi_on, 55);
+  ASSERT_LE(epi_off, 4);
+  std::vector<char> removed_before(v.kps.size());
+  for (std::size_t i = 0; i < keep.size(); ++i) removed_before[i] = !keep[i];
+  std::vector<char> keep_alone = keep;
+  const ReprojectionResult alone = reprojectionCheck(v.flow, v.prev_depth, cv::Mat(), v.K, cv::Mat(), v.kps, keep_alone, s);
+  ASSERT_TRUE(alone.checked);
+  EXPECT_TRUE(movingRegions(alone, s).empty());
+  const ReprojectionResult r =
+      reprojectionCheck(v.flow, v.prev_depth, cv::Mat(), v.K, cv::Mat(), v.kps, keep, s, std::nullopt, removed_before);
+  ASSERT_TRUE(r.checked);
+  EXPECT_EQ(r.removed, alone.removed) << "the epipolar check's removals are not counted again";
+  EXPECT_EQ(keep, keep_alone);
+  EXPECT_LT(cv::norm(r.motion.tvec - v.t), 0.002) << "removed points do not estimate the motion";
+  const std::vector<Detection> regions = movingRegions(r, s);
+  ASSERT_EQ(regions.size(), 1u);
+  std::vector<cv::Point2f> walker;
+  for (std::size_t i = 0; i < v.kps.size(); ++i)
+    if (v.on_walker[i]) walker.push_back(v.kps[i].pt);
+  const cv::Rect2f tight = cv::boundingRect(walker);
+  int inside = 0;
+  for (const auto& p : walker) inside += regions[0].box.contains(p);
+  EXPECT_EQ(inside, 60);
+  EXPECT_LT(regions[0].box.area(), 1.25 * tight.area()) << "the walker's box, not the static points' around it";
+}
+
+TEST(MovingRegions, FlowConditioningTellsEdgesFromCorners) {
+  cv::Mat edge(100, 100, CV_8U, cv::Scalar(40));
+  edge(cv::Rect(50, 0, 50, 100)).setTo(200);
+  EXPECT_LT(flowConditioning(edge, {50, 50}), 0.01);
+  cv::Mat corner = edge.clone();
+  corner(cv::Rect(0, 50, 100, 50)) = 240 - corner(cv::Rect(0, 50, 100, 50));
+  EXPECT_GT(flowConditioning(corner, {50, 50}), 0.5);
+  cv::Mat texture(100, 100, CV_8U);
+  cv::randu(texture, 0, 255);
+  EXPECT_GT(flowConditioning(texture, {50, 50}), 0.5);
+  EXPECT_EQ(flowConditioning(cv::Mat(100, 100, CV_8U, cv::Scalar(90)), {50, 50}), 0.0);
+  EXPECT_LT(flowConditioning(edge, {1, 98}), 0.01);  // windows clipped at the image border
+}
+
+TEST(MovingRegions, AStaticEdgeWhoseFlowSlidAlongItMakesNoRegionButATexturedMoverDoes) {
+  // A vertical edge on the left, 2D texture on the right; 12 removed points on each, all moving 5 px alike.
+  cv::Mat gray(240, 320, CV_8U, cv::Scalar(60));
+  gray(cv::Rect(80, 0, 80, 240)).setTo(180);
+  cv::Mat texture = gray(cv::Rect(200, 40, 100, 160));
+  cv::randu(texture, 0, 255);
+  cv::GaussianBlur(texture, texture, cv::Size(3, 3), 0);
+  ReprojectionResult r;
+  r.checked = true;
+  for (int k = 0; k < 12; ++k) {
+    r.removed_points.emplace_back(80.f, 40.f + 12.f * k);  // along the edge
+    r.removed_motion.emplace_back(0.f, 5.f);
+    r.removed_points.emplace_back(220.f + 6.f * (k % 4), 80.f + 20.f * (k / 4));  // in the texture
+    r.removed_motion.emplace_back(5.f, 0.f);
+  }
+  DynamicSettings s;
+  EXPECT_EQ(movingRegions(r, s).size(), 2u) << "without the image both groups move alike";
+  const std::vector<Detection> regions = movingRegions(r, s, gray);
+  ASSERT_EQ(regions.size(), 1u);
+  EXPECT_GT(regions[0].box.x, 190.f);
+  s.moving_region_min_conditioning = 0;
+  EXPECT_EQ(movingRegions(r, s, gray).size(), 2u);
 }
 
 TEST(ReprojectionCheck, LinesOnTheWalkerGoAndStaticLinesSlidingAlongThemselvesStay) {
@@ -482,6 +556,8 @@ TEST(DynamicSystem, SettingsFilesCarryTheBoxRefinementAndReextraction) {
   s.dynamic.box_depth_margin_m = 0.3;
   s.dynamic.box_depth_edge_px = 4;
   s.dynamic.reextract_below = 300;
+  s.dynamic.moving_region_epipolar = false;
+  s.dynamic.moving_region_min_conditioning = 0.35;
   {
     std::ofstream f(dir.path() / "s.yaml");
     f << s.toYaml();
@@ -490,6 +566,8 @@ TEST(DynamicSystem, SettingsFilesCarryTheBoxRefinementAndReextraction) {
   EXPECT_DOUBLE_EQ(r.dynamic.box_depth_margin_m, 0.3);
   EXPECT_EQ(r.dynamic.box_depth_edge_px, 4);
   EXPECT_EQ(r.dynamic.reextract_below, 300);
+  EXPECT_FALSE(r.dynamic.moving_region_epipolar);
+  EXPECT_DOUBLE_EQ(r.dynamic.moving_region_min_conditioning, 0.35);
 }
 
 TEST(DynamicSystem, MissingDetectorModelFailsAtStartUp) {

@@ -152,13 +152,16 @@ SystemSettings SystemSettings::load(const std::filesystem::path& file) {
   get("lines", "match_threshold", s.lines.match_threshold);
   get("lines", "ratio", s.lines.ratio);
   get("lines", "window_px", s.lines.window_px);
+  get("lines", "keyframe_after_frames", s.lines.keyframe_after_frames);
   get("lines", "weight_length", s.lines.weight_length);
   get("lines", "weight_angle", s.lines.weight_angle);
   get("lines", "weight_response", s.lines.weight_response);
   get("lines", "sigma_px", s.line_optimisation.sigma_px);
   getParsed("lines", "residual", parseLineResidualKind, s.line_optimisation.kind);
-  if (s.quality.c_base <= 0 || s.quality.sub_grid < 1 || s.lines.min_length_px < 0 || s.line_optimisation.sigma_px <= 0)
-    throw InputError(file, 0, "lines: c_base and sigma_px must be > 0, sub_grid >= 1, min_length_px >= 0");
+  if (s.quality.c_base <= 0 || s.quality.sub_grid < 1 || s.lines.min_length_px < 0 ||
+      s.line_optimisation.sigma_px <= 0 || s.lines.keyframe_after_frames < 0)
+    throw InputError(file, 0,
+                     "lines: c_base and sigma_px must be > 0, sub_grid >= 1, min_length_px and keyframe_after_frames >= 0");
   // ORB-SLAM keys users already have.
   if (root["ORBextractor.nFeatures"]) s.orb.features = root["ORBextractor.nFeatures"].as<int>();
   if (root["ORBextractor.scaleFactor"]) s.orb.scale_factor = root["ORBextractor.scaleFactor"].as<double>();
@@ -190,10 +193,10 @@ std::string SystemSettings::toYaml() const {
   const std::string lin = fmt::format(
       "lines:\n  use: {}\n  c_base: {}\n  threshold: {}\n  sub_grid: {}\n  min_length_px: {}\n  half_resolution: {}\n"
       "  max_lines: {}\n  match_threshold: {}\n  ratio: {}\n  window_px: {}\n  weight_length: {}\n  weight_angle: {}\n"
-      "  weight_response: {}\n  residual: {}\n  sigma_px: {}\n",
+      "  weight_response: {}\n  residual: {}\n  sigma_px: {}\n  keyframe_after_frames: {}\n",
       toString(line_use), quality.c_base, quality.threshold, quality.sub_grid, lines.min_length_px, lines.half_resolution,
       lines.max_lines, lines.match_threshold, lines.ratio, lines.window_px, lines.weight_length, lines.weight_angle,
-      lines.weight_response, toString(line_optimisation.kind), line_optimisation.sigma_px);
+      lines.weight_response, toString(line_optimisation.kind), line_optimisation.sigma_px, lines.keyframe_after_frames);
   return dyn + lin + cameraSettingsYaml(camera) +
          fmt::format("orb:\n  features: {}\n  scale_factor: {}\n  levels: {}\n  fast_threshold: {}\n"
                      "  fast_min_threshold: {}\ntracking:\n  max_frames_between_keyframes: {}\n"

@@ -23,6 +23,9 @@ struct LineSettings {
   double match_threshold = 0.45;
   double ratio = 0.85;               // best / second best
   double window_px = 15.0;           // search window around the predicted line
+  // A keyframe is made for lines (too few map lines tracked, many new ones) only once Point-Line mode has lasted
+  // this many frames: a short dip of the score below the threshold then leaves no extra keyframe behind.
+  int keyframe_after_frames = 6;
 };
 
 struct LineFeature {

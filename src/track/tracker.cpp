@@ -31,6 +31,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   Frame& f = *frame;
   Result r;
   bool ok = false;
+  point_line_run_ = f.mode == FeatureMode::PointLine ? point_line_run_ + 1 : 0;
   if (state_ == TrackingState::NotInitialized) {
     ok = initialize(f);
     r.keyframe = ok;
@@ -322,14 +323,16 @@ bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
   }
   bool need_close = tracked_close < 100 && untracked_close > 70;
   if (f.mode == FeatureMode::PointLine) {
-    // Point-Line frames also need map lines to track against: new ones come with keyframes.
+    // Point-Line frames also need map lines to track against: new ones come with keyframes. Not for a score
+    // that dips below the threshold for a few frames (sitting_xyz: each such keyframe cost accuracy, docs/lines.md).
     int tracked_lines = 0, new_lines = 0;
     for (std::size_t i = 0; i < f.lines.size(); ++i) {
       const bool in_map = f.line_matches[i] && f.line_matches[i]->observationCount() > 0;
       tracked_lines += in_map;
       new_lines += !in_map && f.lines[i].has_3d;
     }
-    need_close = need_close || (tracked_lines < 15 && new_lines > 20);
+    if (point_line_run_ >= line_settings_.keyframe_after_frames)
+      need_close = need_close || (tracked_lines < 15 && new_lines > 20);
   }
   const double ratio = kfs < 2 ? 0.4 : 0.75;
   const bool c1a = f.id >= last_keyframe_frame_ + settings_.max_frames_between_keyframes;

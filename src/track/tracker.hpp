@@ -89,6 +89,7 @@ class Tracker {
   std::uint64_t last_keyframe_frame_ = 0, last_relocalisation_frame_ = 0;
   std::vector<TrackedFrameRecord> records_;
   int lost_events_ = 0, relocalisations_ = 0, dynamic_culled_ = 0;
+  int point_line_run_ = 0;  // consecutive Point-Line frames up to the current one
   void cullDynamicPoints(Frame& f);
 };
 

@@ -558,6 +558,7 @@ TEST(DynamicSystem, SettingsFilesCarryTheBoxRefinementAndReextraction) {
   s.dynamic.reextract_below = 300;
   s.dynamic.moving_region_epipolar = false;
   s.dynamic.moving_region_min_conditioning = 0.35;
+  s.lines.keyframe_after_frames = 9;
   {
     std::ofstream f(dir.path() / "s.yaml");
     f << s.toYaml();
@@ -568,6 +569,7 @@ TEST(DynamicSystem, SettingsFilesCarryTheBoxRefinementAndReextraction) {
   EXPECT_EQ(r.dynamic.reextract_below, 300);
   EXPECT_FALSE(r.dynamic.moving_region_epipolar);
   EXPECT_DOUBLE_EQ(r.dynamic.moving_region_min_conditioning, 0.35);
+  EXPECT_EQ(r.lines.keyframe_after_frames, 9);
 }
 
 TEST(DynamicSystem, MissingDetectorModelFailsAtStartUp) {

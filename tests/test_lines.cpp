@@ -489,3 +489,38 @@ TEST(LinesSystem, LinesExtractedAheadOfTheDetectorGiveTheSameResult) {
   for (std::size_t i = 0; i < early.size(); ++i)
     EXPECT_EQ(early[i].translation, late[i].translation) << i;
 }
+
+TEST(LinesSystem, KeyframesAreMadeForLinesOnlyOncePointLineModeHasLasted) {
+  // lines.keyframe_after_frames: a Point-Line frame with too few map lines asks for a keyframe only once the mode
+  // has lasted that many frames, so that a score dipping below the threshold for a frame or two leaves no extra
+  // keyframe, while a lasting stretch (low texture: every frame) still gets the keyframes its map lines come from.
+  test::TempDir dir;
+  sim::SimOptions o;
+  sim::applyPreset("lowtex_walking", o);
+  o.seconds = 3.0;
+  o.person_images.clear();  // articulated people only
+  sim::renderSequence(o, dir.path());
+  const auto ds = TumDataset::open(dir.path());
+  const DetectionsFile dets = DetectionsFile::read(dir.path() / "detections.txt");
+  auto keyframes = [&](int after_frames) {
+    SystemSettings s;
+    s.deterministic = true;
+    s.line_use = LineUse::Always;
+    s.lines.keyframe_after_frames = after_frames;
+    System system(s);
+    for (std::size_t i = 0; i < ds.size(); ++i) {
+      const RgbdFrame f = ds.load(i);
+      const auto boxes = dets.at(f.timestamp);
+      FrameInput in;
+      in.detections = &boxes;
+      system.track(f.rgb, f.depth, f.timestamp, in);
+    }
+    system.shutdown();
+    return system.stats().keyframes;
+  };
+  const auto immediately = keyframes(0), after_six = keyframes(6), never_for_lines = keyframes(1000000);
+  std::printf("lowtex_walking 3 s, lines always: %zu keyframes with keyframes for lines at once, %zu after 6 "
+              "Point-Line frames, %zu with none\n", immediately, after_six, never_for_lines);
+  EXPECT_GT(immediately, never_for_lines + 3);
+  EXPECT_GE(2 * after_six, immediately + never_for_lines);
+}

@@ -513,6 +513,9 @@ TEST(DynamicSystem, BoxesRefinedByDepthKeepTheBackgroundAndStillRemoveThePeople)
     settings.deterministic = true;
     settings.collect_removal_details = true;
     settings.dynamic.box_depth_margin_m = margin_m;
+    // Without moving regions: they are held as detections, and would make the boxes (and so the re-extractions)
+    // depend on each run's own geometric checks.
+    settings.dynamic.moving_region_min_points = 0;
     System system(settings);
     Count c;
     for (std::size_t i = 0; i < ds.size(); ++i) {

@@ -360,11 +360,10 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
     }
     std::vector<char> removed_by_epipolar;
     if (dyn.epipolar) {
-      const std::vector<char> before = keep;
       epipolar = epipolarCheck(flow, prev_mask_, raw, keep, dyn);
-      if (dyn.moving_region_epipolar) {
+      if (dyn.moving_region_epipolar) {  // before the check, keep was exactly "not in a region"
         removed_by_epipolar.resize(raw.size());
-        for (std::size_t i = 0; i < raw.size(); ++i) removed_by_epipolar[i] = before[i] && !keep[i];
+        for (std::size_t i = 0; i < raw.size(); ++i) removed_by_epipolar[i] = !in_region[i] && !keep[i];
       }
       out.epipolar = epipolar.outcome;
       out.removed_by_epipolar = epipolar.removed;

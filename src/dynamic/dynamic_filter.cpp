@@ -349,15 +349,14 @@ std::vector<Detection> movingRegions(const ReprojectionResult& result, const Dyn
     return out;
   // Keypoints on edges are left out: their flow cannot see motion along the edge, so a static edge whose flow slid
   // along it looks like a group moving alike (the window frames of static_xyz did).
-  ReprojectionResult kept;
-  const ReprojectionResult& r = gray.empty() || s.moving_region_min_conditioning <= 0 ? result : kept;
-  if (&r == &kept)
-    for (std::size_t i = 0; i < result.removed_points.size(); ++i)
-      if (flowConditioning(gray, result.removed_points[i]) >= s.moving_region_min_conditioning) {
-        kept.removed_points.push_back(result.removed_points[i]);
-        kept.removed_motion.push_back(result.removed_motion[i]);
-      }
-  const std::size_t n = r.removed_points.size();
+  const bool all = gray.empty() || s.moving_region_min_conditioning <= 0;
+  std::vector<cv::Point2f> points, motion;
+  for (std::size_t i = 0; i < result.removed_points.size(); ++i)
+    if (all || flowConditioning(gray, result.removed_points[i]) >= s.moving_region_min_conditioning) {
+      points.push_back(result.removed_points[i]);
+      motion.push_back(result.removed_motion[i]);
+    }
+  const std::size_t n = points.size();
   if (n < static_cast<std::size_t>(s.moving_region_min_points)) return out;
   // Connected components of the "near and alike" graph (a few hundred points at most).
   std::vector<int> parent(n);
@@ -369,14 +368,14 @@ std::vector<Detection> movingRegions(const ReprojectionResult& result, const Dyn
   const double link2 = s.moving_region_link_px * s.moving_region_link_px;
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = i + 1; j < n; ++j) {
-      const cv::Point2f d = r.removed_points[i] - r.removed_points[j];
+      const cv::Point2f d = points[i] - points[j];
       if (d.dot(d) > link2) continue;
-      const double mi = cv::norm(r.removed_motion[i]), mj = cv::norm(r.removed_motion[j]);
-      if (cv::norm(r.removed_motion[i] - r.removed_motion[j]) > std::max(2.0, 0.5 * std::max(mi, mj))) continue;
+      const double mi = cv::norm(motion[i]), mj = cv::norm(motion[j]);
+      if (cv::norm(motion[i] - motion[j]) > std::max(2.0, 0.5 * std::max(mi, mj))) continue;
       parent[root(static_cast<int>(i))] = root(static_cast<int>(j));
     }
   std::vector<std::vector<cv::Point2f>> groups(n);
-  for (std::size_t i = 0; i < n; ++i) groups[root(static_cast<int>(i))].push_back(r.removed_points[i]);
+  for (std::size_t i = 0; i < n; ++i) groups[root(static_cast<int>(i))].push_back(points[i]);
   const float m = static_cast<float>(s.moving_region_margin_px);
   for (const auto& g : groups) {
     if (static_cast<int>(g.size()) < s.moving_region_min_points) continue;

@@ -322,7 +322,7 @@ bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
     else ++untracked_close;
   }
   bool need_close = tracked_close < 100 && untracked_close > 70;
-  if (f.mode == FeatureMode::PointLine) {
+  if (f.mode == FeatureMode::PointLine && point_line_run_ >= line_settings_.keyframe_after_frames) {
     // Point-Line frames also need map lines to track against: new ones come with keyframes. Not for a score
     // that dips below the threshold for a few frames (sitting_xyz: each such keyframe cost accuracy, docs/lines.md).
     int tracked_lines = 0, new_lines = 0;
@@ -331,8 +331,7 @@ bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
       tracked_lines += in_map;
       new_lines += !in_map && f.lines[i].has_3d;
     }
-    if (point_line_run_ >= line_settings_.keyframe_after_frames)
-      need_close = need_close || (tracked_lines < 15 && new_lines > 20);
+    need_close = need_close || (tracked_lines < 15 && new_lines > 20);
   }
   const double ratio = kfs < 2 ? 0.4 : 0.75;
   const bool c1a = f.id >= last_keyframe_frame_ + settings_.max_frames_between_keyframes;

@@ -13,7 +13,8 @@ LEN=${1:-30}
 FRAMES=${2:-0}
 shift 2 || shift $# || true
 PRESETS=("$@")
-[ ${#PRESETS[@]} -gt 0 ] || PRESETS=(walking_xyz walking_rpy walking_halfsphere walking_static sitting_xyz lowtex_walking sitting_static static_xyz)
+[ ${#PRESETS[@]} -gt 0 ] || PRESETS=(walking_xyz walking_rpy walking_halfsphere walking_static sitting_xyz sitting_rpy sitting_halfsphere
+                                     lowtex_walking sitting_static static_xyz)
 EXTRA=${ILSLAM_BENCH_EXTRA:-}   # e.g. "--detections" to use the sim's boxes instead of the detector
 json() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
 

@@ -13,7 +13,7 @@ RUNS=${1:-3}
 FRAMES=${2:-450}
 shift 2 || shift $# || true
 PRESETS=("$@")
-[ ${#PRESETS[@]} -gt 0 ] || PRESETS=(sitting_static sitting_xyz static_xyz)
+[ ${#PRESETS[@]} -gt 0 ] || PRESETS=(sitting_static sitting_xyz sitting_rpy sitting_halfsphere static_xyz)
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
 printf '| sequence | never ms: median [runs] | always | aware | always / never | aware / never | aware Point-Line |\n'

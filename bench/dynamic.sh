@@ -4,7 +4,7 @@
 # Sequences are rendered once into $ILSLAM_BENCH_DATA. Usage: bash bench/dynamic.sh [SECONDS] [PRESET...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-BIN=build/bin/ilslam
+BIN=${ILSLAM_BIN:-build/bin/ilslam}  # ILSLAM_BIN: a copy, to rebuild while it runs
 DATA=${ILSLAM_BENCH_DATA:-$HOME/.cache/ilslam/bench}
 LEN=${1:-30}
 shift || true

@@ -7,7 +7,7 @@
 # Usage: bash bench/lines.sh [SECONDS] [FRAMES] [PRESET...]   (FRAMES: use the first N frames, 0 = all)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-BIN=build/bin/ilslam
+BIN=${ILSLAM_BIN:-build/bin/ilslam}  # ILSLAM_BIN: a copy, to rebuild while it runs
 DATA=${ILSLAM_BENCH_DATA:-$HOME/.cache/ilslam/bench}
 LEN=${1:-30}
 FRAMES=${2:-0}

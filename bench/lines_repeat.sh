@@ -4,11 +4,14 @@
 # differences are often of the size of the map's run-to-run chaos. Real YOLOv8n-320 detector. The last two columns
 # say whether aware's runs differ from never's / always's more than chance would make them: the two-sided p of an
 # exact permutation test on the rank sum (Mann-Whitney, ties at mid-rank); with 5 runs each p < 0.05 needs at
-# least 4 of the 5 runs of one mode below all or nearly all of the other's.
+# least 4 of the 5 runs of one mode below all or nearly all of the other's. Runs alternate (never, always, aware,
+# never, ...): the run-to-run chaos depends on the machine's load (thread timing), and blocks of one mode measured
+# while the machine was busier can differ by that alone (sitting_static, where aware has no Point-Line frame and runs
+# like never, gave p = 0.01 in blocks and medians 3.49 / 3.49 mm alternated).
 # Usage: bash bench/lines_repeat.sh [RUNS] [FRAMES] [PRESET...]   (30 s sequences in $ILSLAM_BENCH_DATA)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-BIN=build/bin/ilslam
+BIN=${ILSLAM_BIN:-build/bin/ilslam}  # ILSLAM_BIN: a copy, to rebuild while it runs
 DATA=${ILSLAM_BENCH_DATA:-$HOME/.cache/ilslam/bench}
 RUNS=${1:-5}
 FRAMES=${2:-450}
@@ -42,14 +45,13 @@ printf '|---|---|---|---|---|---|\n'
 for p in "${PRESETS[@]}"; do
   seq="$DATA/${p}_30s"
   [ -f "$seq/meta.json" ] || "$BIN" sim --preset "$p" --seconds 30 --out "$seq" > /dev/null
-  modes=()
-  for mode in never always aware; do
-    vals=()
-    for k in $(seq "$RUNS"); do
+  declare -A ate=()
+  for k in $(seq "$RUNS"); do
+    for mode in never always aware; do
       "$BIN" run --dataset "$seq" --out "$OUT/r" --max-frames "$FRAMES" --lines "$mode" > "$OUT/log" 2>&1
-      vals+=("$(python3 -c "import json,sys; print('%.4f' % (1000*json.load(open(sys.argv[1]))['ate']['rmse']))" "$OUT/r/stats.json")")
+      ate[$mode]="${ate[$mode]:-} $(python3 -c "import json,sys; print('%.4f' % (1000*json.load(open(sys.argv[1]))['ate']['rmse']))" "$OUT/r/stats.json")"
     done
-    modes+=("${vals[*]}")
   done
-  row "$p" "${modes[@]}"
+  row "$p" "${ate[never]# }" "${ate[always]# }" "${ate[aware]# }"
+  unset ate
 done

@@ -7,7 +7,7 @@
 # Usage: bash bench/lines_scenes.sh [SEEDS] [SECONDS] [PRESET...]   (defaults: 3 seeds, 15 s, the dynamic presets)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-BIN=build/bin/ilslam
+BIN=${ILSLAM_BIN:-build/bin/ilslam}  # ILSLAM_BIN: a copy, to rebuild while it runs
 DATA=${ILSLAM_BENCH_DATA:-$HOME/.cache/ilslam/bench}/scenes
 SHARED=${ILSLAM_SHARED:-../shared}
 SEEDS=${1:-3}

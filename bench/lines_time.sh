@@ -7,7 +7,7 @@
 # Usage: bash bench/lines_time.sh [RUNS] [FRAMES] [PRESET...]   (30 s sequences in $ILSLAM_BENCH_DATA)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-BIN=build/bin/ilslam
+BIN=${ILSLAM_BIN:-build/bin/ilslam}  # ILSLAM_BIN: a copy, to rebuild while it runs
 DATA=${ILSLAM_BENCH_DATA:-$HOME/.cache/ilslam/bench}
 RUNS=${1:-3}
 FRAMES=${2:-450}

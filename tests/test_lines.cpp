@@ -51,6 +51,19 @@ std::vector<cv::Point2f> gridPoints(int step) {
   return pts;
 }
 
+// Runs a whole sequence through the system with the sim's recorded boxes as detections; `each` sees every output.
+template <typename Each>
+void trackWithRecordedBoxes(System& system, const TumDataset& ds, const DetectionsFile& dets, Each each) {
+  for (std::size_t i = 0; i < ds.size(); ++i) {
+    const RgbdFrame f = ds.load(i);
+    const auto boxes = dets.at(f.timestamp);
+    FrameInput in;
+    in.detections = &boxes;
+    each(system.track(f.rgb, f.depth, f.timestamp, in));
+  }
+  system.shutdown();
+}
+
 }  // namespace
 
 TEST(FeatureQuality, EvenSpreadScoresHigherThanClusteredAndEmptyCellsCountZero) {
@@ -408,19 +421,17 @@ TEST(LinesSystem, LowTextureWithPeopleTracksWithLinesAndNeverMode) {
     settings.line_use = use;
     System system(settings);
     std::size_t point_line = 0, with_line_inliers = 0;
-    for (std::size_t i = 0; i < ds.size(); ++i) {
-      const RgbdFrame f = ds.load(i);
-      const auto boxes = dets.at(f.timestamp);
-      FrameInput in;
-      in.detections = &boxes;
-      const TrackOutput out = system.track(f.rgb, f.depth, f.timestamp, in);
+    trackWithRecordedBoxes(system, ds, dets, [&](const TrackOutput& out) {
       point_line += out.mode == FeatureMode::PointLine;
       with_line_inliers += out.line_inliers > 0;
-      if (use == LineUse::Never) EXPECT_EQ(out.lines_extracted, 0);
-    }
-    system.shutdown();
+      if (use == LineUse::Never) {
+        EXPECT_EQ(out.lines_extracted, 0);
+      }
+    });
     const auto st = system.stats();
-    if (use == LineUse::Never) EXPECT_EQ(point_line, 0u);
+    if (use == LineUse::Never) {
+      EXPECT_EQ(point_line, 0u);
+    }
     if (use == LineUse::Always) {
       EXPECT_EQ(point_line, st.frames);
       EXPECT_GE(with_line_inliers, st.frames * 8 / 10);  // lines take part in most frames' poses
@@ -428,7 +439,9 @@ TEST(LinesSystem, LowTextureWithPeopleTracksWithLinesAndNeverMode) {
       EXPECT_GE(st.frames_tracked, st.frames * 97 / 100);
     }
     // Few corners on the plain walls: the score sends (nearly) every frame to Point-Line mode.
-    if (use == LineUse::Aware) EXPECT_GE(point_line, st.frames * 9 / 10);
+    if (use == LineUse::Aware) {
+      EXPECT_GE(point_line, st.frames * 9 / 10);
+    }
     const AteResult ate = computeAte(gt, system.cameraTrajectory());
     std::printf("lowtex_walking 4 s, lines %s: %zu of %zu frames Point-Line, %zu tracked, ATE %.4f m\n", toString(use),
                 point_line, st.frames, st.frames_tracked, ate.stats.rmse);
@@ -508,14 +521,7 @@ TEST(LinesSystem, KeyframesAreMadeForLinesOnlyOncePointLineModeHasLasted) {
     s.line_use = LineUse::Always;
     s.lines.keyframe_after_frames = after_frames;
     System system(s);
-    for (std::size_t i = 0; i < ds.size(); ++i) {
-      const RgbdFrame f = ds.load(i);
-      const auto boxes = dets.at(f.timestamp);
-      FrameInput in;
-      in.detections = &boxes;
-      system.track(f.rgb, f.depth, f.timestamp, in);
-    }
-    system.shutdown();
+    trackWithRecordedBoxes(system, ds, dets, [](const TrackOutput&) {});
     return system.stats().keyframes;
   };
   const auto immediately = keyframes(0), after_six = keyframes(6), never_for_lines = keyframes(1000000);
@@ -523,4 +529,47 @@ TEST(LinesSystem, KeyframesAreMadeForLinesOnlyOncePointLineModeHasLasted) {
               "Point-Line frames, %zu with none\n", immediately, after_six, never_for_lines);
   EXPECT_GT(immediately, never_for_lines + 3);
   EXPECT_GE(2 * after_six, immediately + never_for_lines);
+}
+
+TEST(LinesSystem, AwareWithoutPointLineFramesRunsExactlyAsNever) {
+  // Where the score never falls below the threshold, aware must be never: no line work leaks into a Point frame
+  // (the lines extracted ahead, keyframe decisions, the line counts). The benchmark's reading of the sitting
+  // sequences rests on it (docs/bench_lines.md: aware differs from never only through its Point-Line frames). With
+  // the threshold at the calibrated value some frames of this walking sequence are Point-Line and the trajectory
+  // differs: the comparison can fail.
+  test::TempDir dir;
+  sim::SimOptions o;
+  sim::applyPreset("walking_xyz", o);
+  o.seconds = 2.0;
+  o.person_images.clear();  // articulated people only
+  sim::renderSequence(o, dir.path());
+  const auto ds = TumDataset::open(dir.path());
+  const DetectionsFile dets = DetectionsFile::read(dir.path() / "detections.txt");
+  auto run = [&](LineUse use, double threshold, std::size_t& point_line) {
+    SystemSettings s;
+    s.deterministic = true;
+    s.line_use = use;
+    s.quality.threshold = threshold;
+    System system(s);
+    point_line = 0;
+    trackWithRecordedBoxes(system, ds, dets,
+                           [&](const TrackOutput& out) { point_line += out.mode == FeatureMode::PointLine; });
+    return system.cameraTrajectory();
+  };
+  std::size_t pl_never = 0, pl_aware_low = 0, pl_aware = 0;
+  const Trajectory never = run(LineUse::Never, SystemSettings{}.quality.threshold, pl_never);
+  const Trajectory aware_low = run(LineUse::Aware, -1.0, pl_aware_low);  // no score is below -1
+  const Trajectory aware = run(LineUse::Aware, SystemSettings{}.quality.threshold, pl_aware);
+  EXPECT_EQ(pl_never, 0u);
+  EXPECT_EQ(pl_aware_low, 0u);
+  EXPECT_GT(pl_aware, 0u);
+  ASSERT_EQ(never.size(), aware_low.size());
+  for (std::size_t i = 0; i < never.size(); ++i) {
+    EXPECT_EQ(never[i].translation, aware_low[i].translation) << i;
+    EXPECT_EQ(never[i].rotation.coeffs(), aware_low[i].rotation.coeffs()) << i;
+  }
+  double largest = 0;
+  const std::size_t n = std::min(never.size(), aware.size());
+  for (std::size_t i = 0; i < n; ++i) largest = std::max(largest, (never[i].translation - aware[i].translation).norm());
+  EXPECT_GT(largest, 0.0) << "Point-Line frames left the trajectory unchanged";
 }

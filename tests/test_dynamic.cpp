@@ -489,7 +489,9 @@ TEST(DynamicSystem, OracleBoxesKeepTrackingAccurateWithPeopleWalking) {
       EXPECT_GT(removed, 0);
       // The map starts on the second frame, the first one the geometric checks could see.
       EXPECT_FALSE(trajectory.empty());
-      if (!trajectory.empty()) EXPECT_EQ(trajectory.front().timestamp, ds.load(1).timestamp);
+      if (!trajectory.empty()) {
+        EXPECT_EQ(trajectory.front().timestamp, ds.load(1).timestamp);
+      }
     }
     return computeAte(readTrajectory(dir.path() / "groundtruth.txt"), system.cameraTrajectory()).stats.rmse;
   };

@@ -315,8 +315,12 @@ int Tracker::trackLocalMap(Frame& f) {
 bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
   const std::size_t kfs = map_.keyFrameCount();
   const int ref_matches = reference_ ? reference_->trackedMapPoints(kfs <= 2 ? 2 : 3) : 0;
-  int tracked_close = 0, untracked_close = 0;
+  // The ratio tests compare like with like: the frame's tracked map points against the reference's. Counting the
+  // frame's lines too would delay keyframes in Point-Line frames against a reference made without lines (each
+  // short dip of the score below the threshold shifted the keyframes that follow; sitting_halfsphere).
+  int point_inliers = 0, tracked_close = 0, untracked_close = 0;
   for (std::size_t i = 0; i < f.size(); ++i) {
+    point_inliers += f.points[i] && !f.outlier[i] && f.points[i]->observationCount() > 0;
     if (f.depth[i] <= 0 || f.depth[i] > f.sensor->depth_threshold) continue;
     if (f.points[i] && !f.outlier[i]) ++tracked_close;
     else ++untracked_close;
@@ -336,8 +340,8 @@ bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
   const double ratio = kfs < 2 ? 0.4 : 0.75;
   const bool c1a = f.id >= last_keyframe_frame_ + settings_.max_frames_between_keyframes;
   const bool c1b = mapper_.idle();
-  const bool c1c = inliers < 0.25 * ref_matches || need_close;
-  const bool c2 = (inliers < ratio * ref_matches || need_close) && inliers > 15;
+  const bool c1c = point_inliers < 0.25 * ref_matches || need_close;
+  const bool c2 = (point_inliers < ratio * ref_matches || need_close) && inliers > 15;
   if (!((c1a || c1b || c1c) && c2)) return false;
   return mapper_.idle() || mapper_.queued() < 3;
 }

@@ -63,6 +63,7 @@ class Tracker {
   bool relocalise(Frame& f);
   int trackLocalMap(Frame& f);
   void updateLocalMap(Frame& f);
+  // inliers: points and lines of the final pose (at least 16 for a keyframe); the ratio tests count points only.
   bool needKeyFrame(const Frame& f, int inliers) const;
   void createKeyFrame(Frame& f);
   // A map point at keypoint i's depth, observed by kf and matched to the frame.

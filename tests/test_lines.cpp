@@ -573,3 +573,32 @@ TEST(LinesSystem, AwareWithoutPointLineFramesRunsExactlyAsNever) {
   for (std::size_t i = 0; i < n; ++i) largest = std::max(largest, (never[i].translation - aware[i].translation).norm());
   EXPECT_GT(largest, 0.0) << "Point-Line frames left the trajectory unchanged";
 }
+
+TEST(LinesSystem, LinesDoNotDelayTheKeyframesPointsAskFor) {
+  // The keyframe ratio tests count tracked points against the reference's points: lines in every frame (with no
+  // keyframes asked for lines) must leave about the keyframes points alone make. When lines counted too, 30-60
+  // line inliers held the ratio up and always made about half of never's keyframes (sitting_xyz, 300 frames: 8
+  // against 14; now 17 against 14).
+  test::TempDir dir;
+  sim::SimOptions o;
+  sim::applyPreset("walking_xyz", o);
+  o.seconds = 4.0;
+  o.person_images.clear();  // articulated people only
+  sim::renderSequence(o, dir.path());
+  const auto ds = TumDataset::open(dir.path());
+  const DetectionsFile dets = DetectionsFile::read(dir.path() / "detections.txt");
+  auto keyframes = [&](LineUse use) {
+    SystemSettings s;
+    s.deterministic = true;
+    s.line_use = use;
+    s.lines.keyframe_after_frames = 1000000;  // no keyframes for lines: only the points' tests
+    System system(s);
+    trackWithRecordedBoxes(system, ds, dets, [](const TrackOutput&) {});
+    return system.stats().keyframes;
+  };
+  const std::size_t never = keyframes(LineUse::Never), always = keyframes(LineUse::Always);
+  std::printf("walking_xyz 4 s: %zu keyframes with points only, %zu with lines in every frame\n", never, always);
+  EXPECT_GE(never, 5u);
+  EXPECT_GE(4 * always, 3 * never);
+  EXPECT_LE(4 * always, 5 * never);
+}

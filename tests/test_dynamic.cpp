@@ -14,6 +14,7 @@
 #include "dynamic/dynamic_filter.hpp"
 #include "dynamic/line_filter.hpp"
 #include "eval/ate.hpp"
+#include "helpers/sim_boxes.hpp"
 #include "helpers/temp_dir.hpp"
 #include "ilslam/system.hpp"
 #include "io/errors.hpp"
@@ -459,14 +460,7 @@ void renderWalkers(const std::string& preset, double seconds, const fs::path& di
   sim::renderSequence(o, dir);
 }
 
-// Frame i tracked with the sim's boxes as the detections.
-TrackOutput trackWithSimBoxes(System& system, const TumDataset& ds, const DetectionsFile& detections, std::size_t i) {
-  const RgbdFrame f = ds.load(i);
-  const auto dets = detections.at(f.timestamp);
-  FrameInput in;
-  in.detections = &dets;
-  return system.track(f.rgb, f.depth, f.timestamp, in);
-}
+using test::trackWithSimBoxes;
 
 }  // namespace
 

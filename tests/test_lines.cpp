@@ -13,6 +13,7 @@
 #include "feature/line_extractor.hpp"
 #include "feature/orb_extractor.hpp"
 #include "helpers/sensor.hpp"
+#include "helpers/sim_boxes.hpp"
 #include "helpers/temp_dir.hpp"
 #include "ilslam/system.hpp"
 #include "io/trajectory_io.hpp"
@@ -51,18 +52,16 @@ std::vector<cv::Point2f> gridPoints(int step) {
   return pts;
 }
 
-// Runs a whole sequence through the system with the sim's recorded boxes as detections; `each` sees every output.
-template <typename Each>
-void trackWithRecordedBoxes(System& system, const TumDataset& ds, const DetectionsFile& dets, Each each) {
-  for (std::size_t i = 0; i < ds.size(); ++i) {
-    const RgbdFrame f = ds.load(i);
-    const auto boxes = dets.at(f.timestamp);
-    FrameInput in;
-    in.detections = &boxes;
-    each(system.track(f.rgb, f.depth, f.timestamp, in));
-  }
-  system.shutdown();
+// A sim preset with articulated people only (no segmentation model needed to render), into dir.
+void renderArticulated(const std::string& preset, double seconds, const fs::path& dir) {
+  sim::SimOptions o;
+  sim::applyPreset(preset, o);
+  o.seconds = seconds;
+  o.person_images.clear();
+  sim::renderSequence(o, dir);
 }
+
+using test::trackSequenceWithSimBoxes;
 
 }  // namespace
 
@@ -421,7 +420,7 @@ TEST(LinesSystem, LowTextureWithPeopleTracksWithLinesAndNeverMode) {
     settings.line_use = use;
     System system(settings);
     std::size_t point_line = 0, with_line_inliers = 0;
-    trackWithRecordedBoxes(system, ds, dets, [&](const TrackOutput& out) {
+    trackSequenceWithSimBoxes(system, ds, dets, [&](const TrackOutput& out) {
       point_line += out.mode == FeatureMode::PointLine;
       with_line_inliers += out.line_inliers > 0;
       if (use == LineUse::Never) {
@@ -471,11 +470,7 @@ TEST(LinesSystem, LinesExtractedAheadOfTheDetectorGiveTheSameResult) {
   const fs::path model = test::sharedModel("yolov8n_deq_fp32_320.onnx");
   if (model.empty()) GTEST_SKIP() << "../shared/models/yolov8n_deq_fp32_320.onnx not found";
   test::TempDir dir;
-  sim::SimOptions o;
-  sim::applyPreset("walking_xyz", o);
-  o.seconds = 1.0;
-  o.person_images.clear();  // articulated people only: no segmentation model needed to render
-  sim::renderSequence(o, dir.path());
+  renderArticulated("walking_xyz", 1.0, dir.path());
   const auto ds = TumDataset::open(dir.path());
   auto run = [&](bool with_detector, std::vector<std::vector<Detection>>& dets) {
     SystemSettings s;
@@ -508,11 +503,7 @@ TEST(LinesSystem, KeyframesAreMadeForLinesOnlyOncePointLineModeHasLasted) {
   // has lasted that many frames, so that a score dipping below the threshold for a frame or two leaves no extra
   // keyframe, while a lasting stretch (low texture: every frame) still gets the keyframes its map lines come from.
   test::TempDir dir;
-  sim::SimOptions o;
-  sim::applyPreset("lowtex_walking", o);
-  o.seconds = 3.0;
-  o.person_images.clear();  // articulated people only
-  sim::renderSequence(o, dir.path());
+  renderArticulated("lowtex_walking", 3.0, dir.path());
   const auto ds = TumDataset::open(dir.path());
   const DetectionsFile dets = DetectionsFile::read(dir.path() / "detections.txt");
   auto keyframes = [&](int after_frames) {
@@ -521,7 +512,7 @@ TEST(LinesSystem, KeyframesAreMadeForLinesOnlyOncePointLineModeHasLasted) {
     s.line_use = LineUse::Always;
     s.lines.keyframe_after_frames = after_frames;
     System system(s);
-    trackWithRecordedBoxes(system, ds, dets, [](const TrackOutput&) {});
+    trackSequenceWithSimBoxes(system, ds, dets, [](const TrackOutput&) {});
     return system.stats().keyframes;
   };
   const auto immediately = keyframes(0), after_six = keyframes(6), never_for_lines = keyframes(1000000);
@@ -538,11 +529,7 @@ TEST(LinesSystem, AwareWithoutPointLineFramesRunsExactlyAsNever) {
   // the threshold at the calibrated value some frames of this walking sequence are Point-Line and the trajectory
   // differs: the comparison can fail.
   test::TempDir dir;
-  sim::SimOptions o;
-  sim::applyPreset("walking_xyz", o);
-  o.seconds = 2.0;
-  o.person_images.clear();  // articulated people only
-  sim::renderSequence(o, dir.path());
+  renderArticulated("walking_xyz", 2.0, dir.path());
   const auto ds = TumDataset::open(dir.path());
   const DetectionsFile dets = DetectionsFile::read(dir.path() / "detections.txt");
   auto run = [&](LineUse use, double threshold, std::size_t& point_line) {
@@ -552,7 +539,7 @@ TEST(LinesSystem, AwareWithoutPointLineFramesRunsExactlyAsNever) {
     s.quality.threshold = threshold;
     System system(s);
     point_line = 0;
-    trackWithRecordedBoxes(system, ds, dets,
+    trackSequenceWithSimBoxes(system, ds, dets,
                            [&](const TrackOutput& out) { point_line += out.mode == FeatureMode::PointLine; });
     return system.cameraTrajectory();
   };
@@ -580,11 +567,7 @@ TEST(LinesSystem, LinesDoNotDelayTheKeyframesPointsAskFor) {
   // line inliers held the ratio up and always made about half of never's keyframes (sitting_xyz, 300 frames: 8
   // against 14; now 17 against 14).
   test::TempDir dir;
-  sim::SimOptions o;
-  sim::applyPreset("walking_xyz", o);
-  o.seconds = 4.0;
-  o.person_images.clear();  // articulated people only
-  sim::renderSequence(o, dir.path());
+  renderArticulated("walking_xyz", 4.0, dir.path());
   const auto ds = TumDataset::open(dir.path());
   const DetectionsFile dets = DetectionsFile::read(dir.path() / "detections.txt");
   auto keyframes = [&](LineUse use) {
@@ -593,7 +576,7 @@ TEST(LinesSystem, LinesDoNotDelayTheKeyframesPointsAskFor) {
     s.line_use = use;
     s.lines.keyframe_after_frames = 1000000;  // no keyframes for lines: only the points' tests
     System system(s);
-    trackWithRecordedBoxes(system, ds, dets, [](const TrackOutput&) {});
+    trackSequenceWithSimBoxes(system, ds, dets, [](const TrackOutput&) {});
     return system.stats().keyframes;
   };
   const std::size_t never = keyframes(LineUse::Never), always = keyframes(LineUse::Always);

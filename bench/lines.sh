@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Feature-aware lines (paper Tables I and II): each sim dynamic preset plus lowtex_walking and the static/sitting
-# ones, with --lines never / always / aware (the real YOLOv8n-320 detector) and --no-dynamic (ORB-SLAM3-like).
+# ones, with --lines never / always / aware (the real YOLOv8n-320 detector), --no-dynamic (ORB-SLAM3-like) and
+# --no-dynamic --lines always ("o3l": ORB-SLAM3 with lines and no dynamic removal, the paper's O3L column).
 # Sequences are rendered once into $ILSLAM_BENCH_DATA. Runs one at a time, --deterministic (local mapping inline,
 # so that a mode differing from another only in a few frames is compared without thread-timing chaos; the time
 # column is extraction + tracking, which excludes that inline mapping). Times are comparable within one run.
@@ -25,9 +26,10 @@ for p in "${PRESETS[@]}"; do
   [ -f "$seq/meta.json" ] || "$BIN" sim --preset "$p" --seconds "$LEN" --out "$seq" > /dev/null
   det=()
   [ "$EXTRA" = "--detections" ] && det=(--detections "$seq/detections.txt")
-  for mode in no-dynamic never always aware; do
+  for mode in no-dynamic o3l never always aware; do
     case $mode in
       no-dynamic) args=(--no-dynamic --lines never) ;;
+      o3l) args=(--no-dynamic --lines always) ;;
       *) args=(--lines "$mode" "${det[@]}") ;;
     esac
     out="$seq/lines_$mode${EXTRA:+_oracle}"

@@ -585,3 +585,27 @@ TEST(LinesSystem, LinesDoNotDelayTheKeyframesPointsAskFor) {
   EXPECT_GE(4 * always, 3 * never);
   EXPECT_LE(4 * always, 5 * never);
 }
+
+TEST(LinesSystem, LinesBeyondTheDepthThresholdDoNotAskForKeyframes) {
+  // A Point-Line frame asks for a keyframe when it has many lines a keyframe would map and few map lines. Lines
+  // beyond the depth threshold never become map lines, so counting them asked for a keyframe in every frame while
+  // a far wall was in view (fr3 walking_xyz's real path: aware made 92 keyframes where never made 67, and drifted).
+  // With every line made far by a 1 m threshold, lines in every frame must leave about the keyframes of points alone.
+  test::TempDir dir;
+  renderArticulated("walking_xyz", 4.0, dir.path());
+  const auto ds = TumDataset::open(dir.path());
+  const DetectionsFile dets = DetectionsFile::read(dir.path() / "detections.txt");
+  auto keyframes = [&](LineUse use, double depth_threshold) {
+    SystemSettings s;
+    s.deterministic = true;
+    s.line_use = use;
+    s.depth_threshold_m = depth_threshold;
+    System system(s);
+    trackSequenceWithSimBoxes(system, ds, dets, [](const TrackOutput&) {});
+    return system.stats().keyframes;
+  };
+  const std::size_t never = keyframes(LineUse::Never, 1.0), always = keyframes(LineUse::Always, 1.0);
+  std::printf("walking_xyz 4 s, depth threshold 1 m: %zu keyframes with points only, %zu with lines\n", never, always);
+  EXPECT_GE(never, 5u);
+  EXPECT_LE(2 * always, 3 * never);
+}

@@ -333,7 +333,9 @@ bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
     for (std::size_t i = 0; i < f.lines.size(); ++i) {
       const bool in_map = f.line_matches[i] && f.line_matches[i]->observationCount() > 0;
       tracked_lines += in_map;
-      new_lines += !in_map && f.lines[i].has_3d;
+      // Only lines a keyframe would map: far ones (a wall beyond the depth threshold) never become map lines, so
+      // counting them asked for a keyframe in every frame while they were in view (fr3 walking_xyz's real path).
+      new_lines += !in_map && lineMakesMapLine(f, i);
     }
     need_close = need_close || (tracked_lines < 15 && new_lines > 20);
   }
@@ -368,14 +370,18 @@ void Tracker::createKeyFrame(Frame& f) {
   for (std::size_t i = 0; i < f.lines.size(); ++i) {
     const auto& m = f.line_matches[i];
     if (m && !f.line_outlier[i] && m->observationCount() > 0) kf->addMapLine(m, i);
-    else if (f.lines[i].has_3d && f.lines[i].Pc_s.z() < f.sensor->depth_threshold &&
-             f.lines[i].Pc_e.z() < f.sensor->depth_threshold)
+    else if (lineMakesMapLine(f, i))
       createLineFromDepth(f, kf, i);
   }
   map_.addKeyFrame(kf);
   mapper_.insertKeyFrame(kf);
   reference_ = kf;
   last_keyframe_frame_ = f.id;
+}
+
+bool Tracker::lineMakesMapLine(const Frame& f, std::size_t i) {
+  const LineFeature& l = f.lines[i];
+  return l.has_3d && l.Pc_s.z() < f.sensor->depth_threshold && l.Pc_e.z() < f.sensor->depth_threshold;
 }
 
 void Tracker::createLineFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t i) {

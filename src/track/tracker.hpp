@@ -74,6 +74,8 @@ class Tracker {
   std::vector<MapLinePtr> lastFrameLines() const;
   int matchLines(Frame& f, const std::vector<MapLinePtr>& candidates, double window_px);
   void createLineFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t i);
+  // Whether a keyframe made from f would turn line i, if not matched to the map, into a map line.
+  static bool lineMakesMapLine(const Frame& f, std::size_t i);
 
   Map& map_;
   LocalMapper& mapper_;

@@ -17,6 +17,7 @@ PRESETS=("$@")
 [ ${#PRESETS[@]} -gt 0 ] || PRESETS=(walking_xyz walking_rpy walking_halfsphere walking_static sitting_xyz sitting_rpy sitting_halfsphere
                                      lowtex_walking sitting_static static_xyz)
 EXTRA=${ILSLAM_BENCH_EXTRA:-}   # e.g. "--detections" to use the sim's boxes instead of the detector
+MODES=${ILSLAM_BENCH_MODES:-no-dynamic o3l never always aware}  # e.g. "always aware" after a change to lines only
 json() { python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))" "$@"; }
 
 printf '| sequence | mode | tracked | ATE RMSE (m) | ATE S.D. | RPE trans RMSE (m) | RPE S.D. | Point-Line frames | ms per frame (mean / median) | of which lines (mean) |\n'
@@ -26,7 +27,7 @@ for p in "${PRESETS[@]}"; do
   [ -f "$seq/meta.json" ] || "$BIN" sim --preset "$p" --seconds "$LEN" --out "$seq" > /dev/null
   det=()
   [ "$EXTRA" = "--detections" ] && det=(--detections "$seq/detections.txt")
-  for mode in no-dynamic o3l never always aware; do
+  for mode in $MODES; do
     case $mode in
       no-dynamic) args=(--no-dynamic --lines never) ;;
       o3l) args=(--no-dynamic --lines always) ;;

@@ -501,9 +501,13 @@ TEST(LinesSystem, LinesExtractedAheadOfTheDetectorGiveTheSameResult) {
 TEST(LinesSystem, KeyframesAreMadeForLinesOnlyOncePointLineModeHasLasted) {
   // lines.keyframe_after_frames: a Point-Line frame with too few map lines asks for a keyframe only once the mode
   // has lasted that many frames, so that a score dipping below the threshold for a frame or two leaves no extra
-  // keyframe, while a lasting stretch (low texture: every frame) still gets the keyframes its map lines come from.
+  // keyframe, while a lasting stretch (lines in every frame here) still gets the keyframes its map lines come from.
+  // The requests need many lines a keyframe would map and few map lines tracked: many of the office's lines are
+  // farther than the default 3 m (never mapped), so the threshold is 8 m, and a 1 px search window keeps map lines
+  // from being found, as when the camera turns to new structure. (Until far lines stopped counting, lowtex_walking
+  // at the defaults made these requests; now it makes none there.)
   test::TempDir dir;
-  renderArticulated("lowtex_walking", 3.0, dir.path());
+  renderArticulated("walking_xyz", 3.0, dir.path());
   const auto ds = TumDataset::open(dir.path());
   const DetectionsFile dets = DetectionsFile::read(dir.path() / "detections.txt");
   auto keyframes = [&](int after_frames) {
@@ -511,12 +515,14 @@ TEST(LinesSystem, KeyframesAreMadeForLinesOnlyOncePointLineModeHasLasted) {
     s.deterministic = true;
     s.line_use = LineUse::Always;
     s.lines.keyframe_after_frames = after_frames;
+    s.depth_threshold_m = 8.0;
+    s.lines.window_px = 1.0;
     System system(s);
     trackSequenceWithSimBoxes(system, ds, dets, [](const TrackOutput&) {});
     return system.stats().keyframes;
   };
   const auto immediately = keyframes(0), after_six = keyframes(6), never_for_lines = keyframes(1000000);
-  std::printf("lowtex_walking 3 s, lines always: %zu keyframes with keyframes for lines at once, %zu after 6 "
+  std::printf("walking_xyz 3 s, lines always: %zu keyframes with keyframes for lines at once, %zu after 6 "
               "Point-Line frames, %zu with none\n", immediately, after_six, never_for_lines);
   EXPECT_GT(immediately, never_for_lines + 3);
   EXPECT_GE(2 * after_six, immediately + never_for_lines);

@@ -63,6 +63,18 @@ void renderArticulated(const std::string& preset, double seconds, const fs::path
 
 using test::trackSequenceWithSimBoxes;
 
+// Keyframes a deterministic run makes on a rendered sequence with the sim's boxes, `configure` applied to the
+// settings first.
+template <typename Configure>
+std::size_t keyframesWithSimBoxes(const TumDataset& ds, const DetectionsFile& dets, Configure configure) {
+  SystemSettings s;
+  s.deterministic = true;
+  configure(s);
+  System system(s);
+  trackSequenceWithSimBoxes(system, ds, dets, [](const TrackOutput&) {});
+  return system.stats().keyframes;
+}
+
 }  // namespace
 
 TEST(FeatureQuality, EvenSpreadScoresHigherThanClusteredAndEmptyCellsCountZero) {
@@ -511,15 +523,12 @@ TEST(LinesSystem, KeyframesAreMadeForLinesOnlyOncePointLineModeHasLasted) {
   const auto ds = TumDataset::open(dir.path());
   const DetectionsFile dets = DetectionsFile::read(dir.path() / "detections.txt");
   auto keyframes = [&](int after_frames) {
-    SystemSettings s;
-    s.deterministic = true;
-    s.line_use = LineUse::Always;
-    s.lines.keyframe_after_frames = after_frames;
-    s.depth_threshold_m = 8.0;
-    s.lines.window_px = 1.0;
-    System system(s);
-    trackSequenceWithSimBoxes(system, ds, dets, [](const TrackOutput&) {});
-    return system.stats().keyframes;
+    return keyframesWithSimBoxes(ds, dets, [&](SystemSettings& s) {
+      s.line_use = LineUse::Always;
+      s.lines.keyframe_after_frames = after_frames;
+      s.depth_threshold_m = 8.0;
+      s.lines.window_px = 1.0;
+    });
   };
   const auto immediately = keyframes(0), after_six = keyframes(6), never_for_lines = keyframes(1000000);
   std::printf("walking_xyz 3 s, lines always: %zu keyframes with keyframes for lines at once, %zu after 6 "
@@ -577,13 +586,10 @@ TEST(LinesSystem, LinesDoNotDelayTheKeyframesPointsAskFor) {
   const auto ds = TumDataset::open(dir.path());
   const DetectionsFile dets = DetectionsFile::read(dir.path() / "detections.txt");
   auto keyframes = [&](LineUse use) {
-    SystemSettings s;
-    s.deterministic = true;
-    s.line_use = use;
-    s.lines.keyframe_after_frames = 1000000;  // no keyframes for lines: only the points' tests
-    System system(s);
-    trackSequenceWithSimBoxes(system, ds, dets, [](const TrackOutput&) {});
-    return system.stats().keyframes;
+    return keyframesWithSimBoxes(ds, dets, [&](SystemSettings& s) {
+      s.line_use = use;
+      s.lines.keyframe_after_frames = 1000000;  // no keyframes for lines: only the points' tests
+    });
   };
   const std::size_t never = keyframes(LineUse::Never), always = keyframes(LineUse::Always);
   std::printf("walking_xyz 4 s: %zu keyframes with points only, %zu with lines in every frame\n", never, always);
@@ -601,16 +607,13 @@ TEST(LinesSystem, LinesBeyondTheDepthThresholdDoNotAskForKeyframes) {
   renderArticulated("walking_xyz", 4.0, dir.path());
   const auto ds = TumDataset::open(dir.path());
   const DetectionsFile dets = DetectionsFile::read(dir.path() / "detections.txt");
-  auto keyframes = [&](LineUse use, double depth_threshold) {
-    SystemSettings s;
-    s.deterministic = true;
-    s.line_use = use;
-    s.depth_threshold_m = depth_threshold;
-    System system(s);
-    trackSequenceWithSimBoxes(system, ds, dets, [](const TrackOutput&) {});
-    return system.stats().keyframes;
+  auto keyframes = [&](LineUse use) {
+    return keyframesWithSimBoxes(ds, dets, [&](SystemSettings& s) {
+      s.line_use = use;
+      s.depth_threshold_m = 1.0;
+    });
   };
-  const std::size_t never = keyframes(LineUse::Never, 1.0), always = keyframes(LineUse::Always, 1.0);
+  const std::size_t never = keyframes(LineUse::Never), always = keyframes(LineUse::Always);
   std::printf("walking_xyz 4 s, depth threshold 1 m: %zu keyframes with points only, %zu with lines\n", never, always);
   EXPECT_GE(never, 5u);
   EXPECT_LE(2 * always, 3 * never);

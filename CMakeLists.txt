@@ -26,6 +26,17 @@ target_compile_options(ilslam_flags INTERFACE -Wall -Wextra -Wno-unused-paramete
 if(ILSLAM_NATIVE)
   target_compile_options(ilslam_flags INTERFACE -march=native)
 endif()
+# libFuzzer targets under fuzz/ (docs/reliability.md). They need clang, and the library instrumented for coverage,
+# so this option turns the whole build into an ASan + UBSan + coverage build (scripts/check.sh uses it for build-asan:
+# one build for the sanitized tests and the fuzzers).
+option(ILSLAM_BUILD_FUZZERS "Build the libFuzzer targets (clang; instruments the whole build with ASan and UBSan)" OFF)
+if(ILSLAM_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ILSLAM_BUILD_FUZZERS needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  target_compile_options(ilslam_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  target_link_options(ilslam_flags INTERFACE -fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d video dnn rgbd line_descriptor)
@@ -57,6 +68,9 @@ add_subdirectory(apps)
 if(ILSLAM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(ILSLAM_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 if(ILSLAM_BUILD_BENCH)
   find_package(benchmark REQUIRED)

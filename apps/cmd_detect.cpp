@@ -4,7 +4,9 @@
 // how many reference objects were found (IoU >= 0.5, one detection per object).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <fstream>
+#include <thread>
 
 #include "commands.hpp"
 #include "dynamic/detections_file.hpp"
@@ -102,12 +104,19 @@ void addDetectCommand(CLI::App& app) {
   cmd->add_option("--out", o->out, "detections file to write")->required();
   cmd->add_option("--model", o->model, "YOLOv8 ONNX detector (default: SHARED/models/yolov8n_deq_fp32_320.onnx)");
   cmd->add_option("--detector-backend", o->backend, "auto, onnxruntime or opencv")->capture_default_str();
-  cmd->add_option("--confidence", o->confidence, "minimum class score")->capture_default_str();
+  cmd->add_option("--confidence", o->confidence, "minimum class score")->capture_default_str()->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--classes", o->classes, "COCO class names to keep")->capture_default_str();
-  cmd->add_option("--threads", o->threads, "inference threads")->capture_default_str();
+  // More inference threads than cores only adds contention (and an unbounded count exhausts the thread limit).
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  cmd->add_option("--threads", o->threads, "inference threads (1..number of cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, cores));
   cmd->add_option("--reference", o->reference, "detections to compare with (e.g. the sim's detections.txt)")
       ->check(CLI::ExistingFile);
-  cmd->callback([o] { runDetect(*o); });
+  cmd->callback([o] {
+    if (o->out.empty()) throw std::invalid_argument("--out: the detections file name must not be empty");
+    runDetect(*o);
+  });
 }
 
 }  // namespace ilslam::cli

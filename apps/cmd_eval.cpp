@@ -1,7 +1,10 @@
 // `ilslam eval ate|rpe GROUND_TRUTH ESTIMATE`: trajectory accuracy as the TUM benchmark tools compute it.
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 #include "commands.hpp"
 #include "eval/ate.hpp"
@@ -24,6 +27,15 @@ void addFiles(CLI::App* cmd, Files& f) {
   cmd->add_option("estimate", f.estimate, "estimated trajectory (TUM format)")->required()->check(CLI::ExistingFile);
   cmd->add_flag("--json", f.json, "print one JSON object instead of a table");
   cmd->add_option("--plot", f.plot, "write an SVG figure to this file");
+}
+
+// Coordinates near the limits of a double square to inf and the statistics become inf or NaN: an error, since a
+// table of NaN with exit status 0 reads as a result.
+void requireFinite(const ErrorStatistics& s, const std::string& estimate, const char* what) {
+  for (double v : {s.rmse, s.mean, s.median, s.std, s.min, s.max})
+    if (!std::isfinite(v))
+      throw std::runtime_error(estimate + ": the " + what +
+                               " statistics are not finite (coordinates too large for the computation?)");
 }
 
 void printRow(const char* name, double value, const char* unit) { std::printf("  %-8s %10.6f %s\n", name, value, unit); }
@@ -60,6 +72,7 @@ void addEvalCommand(CLI::App& app) {
     const Trajectory gt = readTrajectory(ate_files->ground_truth);
     const Trajectory est = readTrajectory(ate_files->estimate);
     const AteResult r = computeAte(gt, est, *ate_opts);
+    requireFinite(r.stats, ate_files->estimate, "ATE");
     if (!ate_files->plot.empty()) writeAtePlotSvg(ate_files->plot, r, std::filesystem::path(ate_files->estimate).stem());
     if (ate_files->json) {
       nlohmann::ordered_json j{{"pairs", r.stats.count}, {"rmse", r.stats.rmse},     {"mean", r.stats.mean},
@@ -98,6 +111,8 @@ void addEvalCommand(CLI::App& app) {
     const Trajectory gt = readTrajectory(rpe_files->ground_truth);
     const Trajectory est = readTrajectory(rpe_files->estimate);
     const RpeResult r = computeRpe(gt, est, *rpe_opts);
+    requireFinite(r.translation, rpe_files->estimate, "translational RPE");
+    requireFinite(r.rotation_deg, rpe_files->estimate, "rotational RPE");
     if (!rpe_files->plot.empty()) writeRpePlotSvg(rpe_files->plot, r, std::filesystem::path(rpe_files->estimate).stem());
     if (rpe_files->json) {
       nlohmann::ordered_json j{{"pairs", r.translation.count},        {"trans_rmse", r.translation.rmse},

@@ -4,7 +4,9 @@
 #include <cstdlib>
 
 #include "commands.hpp"
+#include "interrupt.hpp"
 #include "progress.hpp"
+#include "report/report_page.hpp"
 #include "run_pipeline.hpp"
 #include "shared_paths.hpp"
 #include "sim/sequence.hpp"
@@ -21,7 +23,16 @@ void addRunCommand(CLI::App& app) {
   cmd->add_option("--associations", o->associations, "associations file instead of associating rgb.txt/depth.txt");
   cmd->add_option("--out", *out, "results folder")->capture_default_str();
   cmd->add_flag("--deterministic", o->deterministic, "local mapping inline: the same input gives the same trajectory");
-  cmd->add_option("--max-frames", o->max_frames, "stop after this many frames (0: all)");
+  // CLI11 would otherwise read -1 into the unsigned count as "all frames" (and NonNegativeNumber's message prints
+  // DBL_MAX in full).
+  const CLI::Validator count(
+      [](std::string& v) {
+        return !v.empty() && v.size() < 19 && v.find_first_not_of("0123456789") == std::string::npos
+                   ? std::string()
+                   : "expected a count (0, 1, 2, ...), got '" + v + "'";
+      },
+      "COUNT");
+  cmd->add_option("--max-frames", o->max_frames, "stop after this many frames (0: all)")->check(count);
   cmd->add_flag("--no-dynamic", o->no_dynamic, "no dynamic-object removal (the ORB-SLAM3-like baseline)");
   cmd->add_option("--detections", o->detections, "precomputed detections (timestamp class score x1 y1 x2 y2)")
       ->check(CLI::ExistingFile);
@@ -32,12 +43,35 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--no-epipolar", o->no_epipolar, "skip the geometric checks (step 2: epipolar and reprojection)");
   cmd->add_option("--lines", o->lines, "line features: never, always or aware (default: settings, else aware)")
       ->check(CLI::IsMember({"never", "always", "aware"}));
-  cmd->add_option("--save-frames", o->save_frames, "draw every N-th frame (points, boxes, lines, score) into OUT/frames");
-  cmd->callback([o, out] {
+  cmd->add_option("--save-frames", o->save_frames, "draw every N-th frame (points, boxes, lines, score) into OUT/frames")
+      ->check(count);
+  auto report = std::make_shared<bool>(false);
+  cmd->add_flag("--report", *report, "write OUT/report.html at the end (as `ilslam report OUT`)");
+  cmd->add_option("--export-map", o->export_map, "the map as PLY: coloured points, lines as edges, keyframe positions");
+  cmd->add_option("--export-dense", o->export_dense, "a dense coloured PLY cloud from the keyframes' depth, people removed");
+  cmd->add_option("--dense-voxel", o->dense_voxel_m, "voxel size of the dense cloud in metres")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--save-masks", o->save_masks, "write each frame's dynamic mask to OUT/masks/ (named like rgb/)");
+  cmd->callback([o, out, report] {
+    // An empty --out would mean "write nothing" to runDataset: a run whose results go nowhere is a mistake.
+    if (out->empty()) throw std::invalid_argument("--out: the results folder must not be empty");
     o->out = *out;
+    const InterruptGuard interrupt;
+    o->stop_requested = [] { return InterruptGuard::requested() != 0; };
     const RunSummary s = runDataset(*o);
     printSummary(s);
     std::printf("results in %s\n", o->out.c_str());
+    if (*report) {
+      const std::size_t bytes = writeReport({o->out}, o->out / "report.html");
+      std::printf("report %s (%.2f MB)\n", (o->out / "report.html").c_str(), bytes / 1e6);
+    }
+    if (s.partial) {
+      const int signal = InterruptGuard::requested();
+      std::fprintf(stderr, "interrupted by %s after %zu frames: the results so far are in %s (stats.json: "
+               "\"partial\": true)\n", signalName(signal), s.stats.frames + s.skipped_frames, o->out.c_str());
+      throw CLI::RuntimeError(128 + signal);  // the shell's convention for "ended by this signal"
+    }
   });
 }
 
@@ -70,9 +104,13 @@ void addDemoCommand(CLI::App& app) {
     RunOptions o;
     o.dataset = seq;
     o.out = seq / "results";
+    const InterruptGuard interrupt;
+    o.stop_requested = [] { return InterruptGuard::requested() != 0; };
     std::printf("running SLAM on %s\n", seq.c_str());
-    printSummary(runDataset(o));
+    const RunSummary s = runDataset(o);
+    printSummary(s);
     std::printf("trajectories and stats in %s\n", o.out.c_str());
+    if (s.partial) throw CLI::RuntimeError(128 + InterruptGuard::requested());
   });
 }
 

@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <functional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -43,6 +44,9 @@ void addSimCommand(CLI::App& app) {
     sim::SimOptions o;
     std::string preset, out, camera = "fr3", settings, preview, trajectory, clock, images, seg_model;
     bool no_noise = false, no_depth_noise = false, no_rgb_noise = false, no_blur = false, no_jitter = false;
+    bool hard = false;
+    std::vector<std::string> textures;
+    std::string tum_reference;
   };
   auto a = std::make_shared<Args>();
   const std::string presets = [] {
@@ -52,16 +56,21 @@ void addSimCommand(CLI::App& app) {
   }();
   cmd->add_option("--out", a->out, "output folder (created)")->required();
   cmd->add_option("--preset", a->preset, "named preset: " + presets);
-  auto* scene_opt = cmd->add_option("--scene", a->o.scene, "office or lowtex")->capture_default_str();
+  auto* scene_opt = cmd->add_option("--scene", a->o.scene, "office, lowtex, lab or corridor")->capture_default_str();
   auto* actors_opt = cmd->add_option("--actors", a->o.actors.behaviour, "walking, sitting or none")->capture_default_str();
-  cmd->add_option("--people", a->o.actors.kind, "articulated, billboard (photo cut-outs) or mixed")
-      ->capture_default_str();
-  cmd->add_option("--count", a->o.actors.count, "number of people")->capture_default_str();
-  auto* motion_opt = cmd->add_option("--motion", a->o.motion, "xyz, rpy, halfsphere or static")->capture_default_str();
+  auto* people_opt = cmd->add_option("--people", a->o.actors.kind,
+                                     "articulated, billboard (photo cut-outs), mixed or photo (photo people with "
+                                     "bodies: slabs, legs, turning)")
+                         ->capture_default_str();
+  auto* count_opt = cmd->add_option("--count", a->o.actors.count, "number of people")->capture_default_str();
+  auto* motion_opt = cmd->add_option("--motion", a->o.motion,
+                                     "xyz, rpy, halfsphere, static, turn, tum:NAME (a real TUM path, e.g. "
+                                     "tum:fr3_walking_xyz) or synthetic (the preset's synthetic path)")
+                         ->capture_default_str();
   cmd->add_option("--trajectory", a->trajectory, "follow this TUM trajectory (moved to the preset's start pose)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--clock", a->clock, "take rgb/depth stamps from this associations file")->check(CLI::ExistingFile);
-  cmd->add_option("--seconds", a->o.seconds, "length of the sequence")->capture_default_str();
+  auto* seconds_opt = cmd->add_option("--seconds", a->o.seconds, "length of the sequence")->capture_default_str();
   cmd->add_option("--seed", a->o.seed, "seed of people, paths, jitter and noise")->capture_default_str();
   cmd->add_option("--scene-seed", a->o.scene_seed, "seed of the room's textures")->capture_default_str();
   cmd->add_option("--camera", a->camera, "camera preset fr1, fr2 or fr3 (intrinsics; images are undistorted)")
@@ -78,16 +87,58 @@ void addSimCommand(CLI::App& app) {
                   "YOLOv8-seg ONNX model for the cut-outs (default: SHARED/models/yolov8n-seg_deq_fp32_640.onnx)");
   cmd->add_option("--threads", a->o.threads, "worker threads (0: all cores)")->capture_default_str();
   cmd->add_option("--preview", a->preview, "also write RGB | depth | mask of the middle frame to this PNG");
+  // The effects of the harder presets (docs/sim.md, table of effects): each can be switched on or off.
+  auto& w = a->o.actors.walk;
+  auto& ph = a->o.actors.photo;
+  auto& ds = a->o.depth_sensor;
+  using Set = std::function<void(sim::SimOptions&, const sim::SimOptions&)>;
+  std::vector<std::pair<CLI::Option*, Set>> effects = {
+      {cmd->add_flag("--people-at-start,!--no-people-at-start", w.start_in_view, "walkers in view in the first frame"),
+       [](auto& o, const auto& g) { o.actors.walk.start_in_view = g.actors.walk.start_in_view; }},
+      {cmd->add_flag("--realistic-walks,!--classic-walks", w.realistic, "1.0-1.5 m/s walks with stops and turns"),
+       [](auto& o, const auto& g) { o.actors.walk.realistic = g.actors.walk.realistic; }},
+      {cmd->add_option("--close-walkers", w.close_prob, "probability that a walk visits 0.55-0.85 m from the camera"),
+       [](auto& o, const auto& g) { o.actors.walk.close_prob = g.actors.walk.close_prob; }},
+      {cmd->add_flag("--photo-variety,!--no-photo-variety", ph.variety, "flipped, recoloured, rescaled photo people"),
+       [](auto& o, const auto& g) { o.actors.photo.variety = g.actors.photo.variety; }},
+      {cmd->add_flag("--photo-body,!--flat-people", ph.body, "photo people as curved slabs with swinging legs, turning"),
+       [](auto& o, const auto& g) { o.actors.photo.body = g.actors.photo.body; }},
+      {cmd->add_flag("--projector-shadow,!--no-projector-shadow", ds.projector_shadow, "Kinect shadow bands"),
+       [](auto& o, const auto& g) { o.depth_sensor.projector_shadow = g.depth_sensor.projector_shadow; }},
+      {cmd->add_option("--edge-fattening", ds.fattening_px, "foreground fattening / flying pixels (px, 0: off)"),
+       [](auto& o, const auto& g) { o.depth_sensor.fattening_px = g.depth_sensor.fattening_px; }},
+      {cmd->add_flag("--ir-dropout,!--no-ir-dropout", ds.ir_dropout, "no depth on dark, shiny and glass surfaces"),
+       [](auto& o, const auto& g) { o.depth_sensor.ir_dropout = g.depth_sensor.ir_dropout; }},
+      {cmd->add_flag("--photo-textures,!--no-photo-textures", a->o.photo_textures, "posters, views, detail from photos"),
+       [](auto& o, const auto& g) { o.photo_textures = g.photo_textures; }},
+      {cmd->add_flag("--actor-blur,!--no-actor-blur", a->o.actor_blur, "motion blur along the people's own motion"),
+       [](auto& o, const auto& g) { o.actor_blur = g.actor_blur; }},
+      {people_opt, [](auto& o, const auto& g) { o.actors.kind = g.actors.kind; }},
+      {count_opt, [](auto& o, const auto& g) { o.actors.count = g.actors.count; }},
+      {seconds_opt, [](auto& o, const auto& g) { o.seconds = g.seconds; }},
+  };
+  auto* hard_opt = cmd->add_flag("--hard-effects,!--no-hard-effects", a->hard,
+                                 "every effect of the harder presets on (or off), before the switches above");
+  cmd->add_option("--textures", a->textures,
+                  "folders of photos for textures (default: opencv-doc's samples, /usr/share/backgrounds)");
+  cmd->add_option("--tum-reference", a->tum_reference, "real TUM paths and clocks (default: SHARED/tum_reference)");
 
-  cmd->callback([a, scene_opt, actors_opt, motion_opt] {
+  cmd->callback([a, scene_opt, actors_opt, motion_opt, hard_opt, effects] {
     sim::SimOptions o = a->o;
     if (!a->preset.empty()) {
-      // A preset sets scene, behaviour and motion; options given explicitly still win.
+      // A preset sets scene, people, motion (and the effects of the harder ones); options given explicitly win.
       sim::applyPreset(a->preset, o);
       if (scene_opt->count()) o.scene = a->o.scene;
       if (actors_opt->count()) o.actors.behaviour = a->o.actors.behaviour;
       if (motion_opt->count()) o.motion = a->o.motion;
     }
+    if (hard_opt->count()) sim::setHardEffects(o, a->hard);
+    for (const auto& [option, set] : effects)
+      if (option->count()) set(o, a->o);
+    if (o.motion == "synthetic") o.motion = o.synthetic_motion;
+    o.tum_reference = a->tum_reference.empty() ? defaultSharedDir() / "tum_reference"
+                                               : std::filesystem::path(a->tum_reference);
+    for (const auto& t : a->textures) o.texture_dirs.emplace_back(t);
     o.camera = a->settings.empty() ? tumCameraPreset(a->camera) : loadCameraSettings(a->settings);
     o.trajectory = a->trajectory;
     o.clock = a->clock;
@@ -106,9 +157,14 @@ void addSimCommand(CLI::App& app) {
     bar.finish();
     for (const auto& n : r.notes) spdlog::warn("{}", n);
     std::printf("%zu rgb + %zu depth frames, %zu ground-truth poses in %s (%.1f s, %.1f frame pairs/s); people "
-                "cover %.1f %% of the image on average, %.1f %% at most; %d billboard people\n",
+                "cover %.1f %% of the image on average, %.1f %% at most (>= 60 %% in %.1f %% of the frames, "
+                "longest %.2f s; %.1f %% in the first frame; boxes up to %.1f %%, over 60 %% for %.2f s); %d photo "
+                "people; %zu photo textures\n",
                 r.rgb_frames, r.depth_frames, r.groundtruth_poses, a->out.c_str(), r.seconds_taken,
-                r.rgb_frames / r.seconds_taken, 100 * r.mean_coverage, 100 * r.max_coverage, r.billboards);
+                r.rgb_frames / r.seconds_taken, 100 * r.mean_coverage, 100 * r.max_coverage,
+                100 * r.share_frames_over_60, r.longest_over_60_s, 100 * r.first_frame_coverage,
+                100 * r.max_box_coverage, r.longest_box_over_60_s, r.billboards,
+                r.photos_used);
     if (!a->preview.empty()) writePreview(a->out, a->preview);
   });
 }

@@ -12,5 +12,7 @@ void addDemoCommand(CLI::App& app);
 void addOdometryCommand(CLI::App& app);
 void addCalibrateAwareCommand(CLI::App& app);
 void addDetectCommand(CLI::App& app);
+void addReportCommand(CLI::App& app);
+void addVocabCommand(CLI::App& app);
 
 }  // namespace ilslam::cli

@@ -27,11 +27,19 @@ int main(int argc, char** argv) {
   ilslam::cli::addOdometryCommand(app);
   ilslam::cli::addCalibrateAwareCommand(app);
   ilslam::cli::addDetectCommand(app);
+  ilslam::cli::addReportCommand(app);
+  ilslam::cli::addVocabCommand(app);
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version print and succeed; a command that asks for its own exit status (an interrupted run:
+    // 128 + the signal) gets it; every other command-line error is one `error:` line and status 1, like bad input
+    // (CLI11's own codes, 104..114, mean nothing to a user's script).
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    if (dynamic_cast<const CLI::RuntimeError*>(&e)) return e.get_exit_code();
+    std::fprintf(stderr, "error: %s\n(see 'ilslam --help' and 'ilslam SUBCOMMAND --help')\n", e.what());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

@@ -11,12 +11,16 @@
 #include <nlohmann/json.hpp>
 
 #include "dynamic/detections_file.hpp"
+#include "io/atomic_file.hpp"
+#include "io/sim_meta.hpp"
 #include "io/trajectory_io.hpp"
 #include "shared_paths.hpp"
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include "io/tum_dataset.hpp"
 #include "frame_picture.hpp"
 #include "progress.hpp"
+#include "report/run_outputs.hpp"
 
 namespace ilslam::cli {
 namespace fs = std::filesystem;
@@ -40,17 +44,25 @@ double peakMemoryMb() {
   return u.ru_maxrss / 1024.0;  // kilobytes on Linux
 }
 
-void writeFile(const fs::path& p, const std::string& text) {
-  std::ofstream out(p);
-  out << text;
-  if (!out) throw std::runtime_error(p.string() + ": cannot write");
-}
+// Every result file goes through a temporary file and a rename: never seen half-written (e.g. after Ctrl-C).
+void writeFile(const fs::path& p, const std::string& text) { writeFileAtomically(p, text); }
 
 void writeModes(const fs::path& p, const std::vector<FrameModeRecord>& modes) {
-  std::ofstream out(p);
-  out << "# ilslam feature-aware decision per frame: timestamp Q mode (point | point_line)\n";
-  for (const auto& m : modes) out << fmt::format("{:.6f} {:.4f} {}\n", m.timestamp, m.quality.score, toString(m.mode));
-  if (!out) throw std::runtime_error(p.string() + ": cannot write");
+  std::string text = "# ilslam feature-aware decision per frame: timestamp Q mode (point | point_line)\n";
+  for (const auto& m : modes) text += fmt::format("{:.6f} {:.4f} {}\n", m.timestamp, m.quality.score, toString(m.mode));
+  writeFile(p, text);
+}
+
+// The files a run writes into its results folder. Removed when a run starts, so that a run that fails or is
+// killed never leaves an earlier run's files looking like its own.
+void removeEarlierResults(const fs::path& out) {
+  std::error_code ec;
+  for (const char* name : {"CameraTrajectory.txt", "KeyFrameTrajectory.txt", "stats.json", "modes.txt", "settings.yaml",
+                           "frames.csv", "map.ply", "groundtruth.txt", "report.html"})
+    fs::remove(out / name, ec);
+  if (fs::is_directory(out / "frames", ec))
+    for (const auto& e : fs::directory_iterator(out / "frames", ec))
+      if (e.path().extension() == ".png") fs::remove(e.path(), ec);
 }
 
 void addLineRemovalQuality(const TrackOutput& out, const cv::Mat& gt_mask, LineRemovalQuality& q) {
@@ -76,20 +88,10 @@ SystemSettings settingsFor(const RunOptions& o) {
   if (cam == "auto") {
     const fs::path meta = o.dataset / "meta.json";
     std::error_code ec;
-    if (fs::is_regular_file(meta, ec)) {
-      const auto j = nlohmann::json::parse(std::ifstream(meta), nullptr, false);
-      if (!j.is_discarded() && j.contains("settings") && j["settings"].contains("camera")) {
-        const auto& c = j["settings"]["camera"];
-        s.camera = tumCameraPreset("fr3");
-        s.camera.name = c.value("name", std::string("sim"));
-        s.camera.width = c.value("width", 640);
-        s.camera.height = c.value("height", 480);
-        s.camera.fx = c.value("fx", 535.4);
-        s.camera.fy = c.value("fy", 539.2);
-        s.camera.cx = c.value("cx", 320.1);
-        s.camera.cy = c.value("cy", 247.6);
-        s.camera.distortion = {0, 0, 0, 0, 0};  // the sim renders undistorted images
-        s.camera.depth_factor = c.value("depth_factor", 5000.0);
+    if (fs::exists(meta, ec)) {
+      // A meta.json that does not parse is an error, not a silent fall-back to other intrinsics.
+      if (auto camera = readSimMetaCamera(meta)) {
+        s.camera = *camera;
         return s;
       }
     }
@@ -106,8 +108,10 @@ SystemSettings settingsFor(const RunOptions& o) {
 
 RunSummary runDataset(const RunOptions& o) {
   SystemSettings settings = settingsFor(o);
-  settings.deterministic = o.deterministic;
+  if (o.deterministic) settings.deterministic = true;  // the flag adds to the file's `deterministic:`
   if (!o.lines.empty()) settings.line_use = parseLineUse(o.lines);
+  // The shipped vocabulary unless the settings name one (System warns and falls back if it is missing).
+  if (settings.vocabulary.empty()) settings.vocabulary = defaultVocabularyFile();
   RunSummary summary;
   std::optional<DetectionsFile> detections;
   if (o.no_dynamic) {
@@ -137,20 +141,31 @@ RunSummary runDataset(const RunOptions& o) {
   DatasetOptions dopt;
   dopt.associations = o.associations;
   dopt.depth_factor = settings.camera.depth_factor;
+  dopt.image_size = cv::Size(settings.camera.width, settings.camera.height);  // a wrong size names its image
   const TumDataset ds = TumDataset::open(o.dataset, dopt);
-  if (!o.out.empty()) fs::create_directories(o.out);
+  // The ground truth is read before the run, so that a malformed file is reported before minutes of tracking.
+  std::optional<Trajectory> ground_truth;
+  if (auto gt_file = ds.groundTruth()) ground_truth = readTrajectory(*gt_file);
 
   summary.camera_name = settings.camera.name;
   const fs::path masks_dir = o.dataset / "masks";
   std::error_code mec;
   const bool have_masks = fs::is_directory(masks_dir, mec) && settings.dynamic.enabled;
-  settings.collect_removal_details = have_masks || o.save_frames > 0;
-  if (o.save_frames > 0 && !o.out.empty()) fs::create_directories(o.out / "frames");
+  settings.collect_removal_details = have_masks || o.save_frames > 0 || o.save_masks;
+  if (!o.export_dense.empty()) settings.keyframe_image_step = 4;  // 160x120 per keyframe: ~150 KB
   summary.line_use = toString(settings.line_use);
   LineRemovalQuality line_quality;
   std::vector<double> lines_ms_pl;
   double lines_ms_sum = 0, lines_sum = 0, lines_3d_sum = 0, line_inliers_sum = 0, lines_rr = 0, lines_re = 0;
   System system(settings);
+  // Everything is checked now (settings, dataset index, ground truth, detector): the run starts.
+  if (!o.out.empty()) {
+    fs::create_directories(o.out);
+    removeEarlierResults(o.out);
+  }
+  if (o.save_frames > 0 && !o.out.empty()) fs::create_directories(o.out / "frames");
+  if (o.save_masks && !o.out.empty()) fs::create_directories(o.out / "masks");
+  FrameLog frame_log;  // OUT/frames.csv, for the report
   if (summary.detector_source.empty())
     summary.detector_source = settings.detector.model.empty() ? "none" : fs::path(settings.detector.model).filename().string();
   std::vector<double> detector_ms;
@@ -159,19 +174,30 @@ RunSummary runDataset(const RunOptions& o) {
   std::vector<double> extraction, tracking, extraction_tracking, frame_ms;
   const std::size_t n = o.max_frames ? std::min(o.max_frames, ds.size()) : ds.size();
   ProgressBar bar("run");
+  spdlog::info("tracking {} frames of {}", n, o.dataset.string());
   const auto start = std::chrono::steady_clock::now();
   // Image decoding overlaps with tracking: the next frame is loaded on another thread meanwhile, and its detection
   // starts as soon as it is decoded (while the current frame is still being tracked).
   const bool prefetch = !detections;
-  auto load = [&ds, &system, prefetch](std::size_t i) {
-    return std::async(std::launch::async, [&ds, &system, prefetch, i] {
+  const bool rgb_order = settings.camera.rgb_order;  // frames in RGB order (ORB-SLAM's Camera.RGB: 1): to BGR
+  auto load = [&ds, &system, prefetch, rgb_order](std::size_t i) {
+    return std::async(std::launch::async, [&ds, &system, prefetch, rgb_order, i] {
       RgbdFrame f = ds.load(i);
+      if (rgb_order) cv::cvtColor(f.rgb, f.rgb, cv::COLOR_RGB2BGR);
       if (prefetch) system.prefetchDetection(f.rgb, f.timestamp);
       return f;
     });
   };
   std::future<RgbdFrame> next = n > 0 ? load(0) : std::future<RgbdFrame>();
+  std::string first_skip;
+  std::size_t reached = n;  // frames gone through (fewer when interrupted)
   for (std::size_t i = 0; i < n; ++i) {
+    // Polled between frames: an interrupted run stops here, joins its threads and writes what it has tracked.
+    if (o.stop_requested && o.stop_requested()) {
+      summary.partial = true;
+      reached = i;
+      break;
+    }
     RgbdFrame f;
     try {
       f = next.get();
@@ -180,6 +206,7 @@ RunSummary runDataset(const RunOptions& o) {
       if (i + 1 < n) next = load(i + 1);
       // Real recordings have unreadable frames now and then: skip them, keep going.
       spdlog::warn("skipping frame {}: {}", i, e.what());
+      if (first_skip.empty()) first_skip = e.what();
       ++summary.skipped_frames;
       continue;
     }
@@ -207,6 +234,7 @@ RunSummary runDataset(const RunOptions& o) {
                        settings.quality.threshold);
     if (out.detection_ran) detector_ms.push_back(out.detector_ms);
     removed1 += out.removed_by_regions;
+    summary.moving_regions_released += out.regions_released;
     removed2 += out.removed_by_epipolar;
     removed3 += out.removed_by_reprojection;
     if (settings.dynamic.enabled) summary.epipolar_outcomes[toString(out.epipolar)]++;
@@ -226,15 +254,22 @@ RunSummary runDataset(const RunOptions& o) {
         }
     }
     frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    frame_log.add(f.timestamp, out, frame_ms.back());
+    if (o.save_masks && !o.out.empty())
+      saveDynamicMask(o.out / "masks" / ds.record(i).rgb.filename(), out.dynamic_mask, f.rgb.size());
     extraction.push_back(out.extraction_ms);
     tracking.push_back(out.tracking_ms);
     extraction_tracking.push_back(out.extraction_ms + out.tracking_ms);
     if (o.progress) bar.update(i + 1, n);
   }
   if (o.progress) bar.finish();
+  if (next.valid()) next.wait();  // the frame loading ahead (and its prefetch) ends before the threads are joined
   system.shutdown();
+  if (!summary.partial && n > 0 && summary.skipped_frames == n)
+    throw InputError(o.dataset, 0,
+                     fmt::format("none of the {} frames could be read; the first: {}", n, first_skip));
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  summary.sequence_s = n > 1 ? ds.record(n - 1).rgb_stamp - ds.record(0).rgb_stamp : 0;
+  summary.sequence_s = reached > 1 ? ds.record(reached - 1).rgb_stamp - ds.record(0).rgb_stamp : 0;
   summary.stats = system.stats();
   summary.extraction = timingOf(extraction);
   summary.tracking = timingOf(tracking);
@@ -260,13 +295,12 @@ RunSummary runDataset(const RunOptions& o) {
   }
 
   const Trajectory camera = system.cameraTrajectory();
-  if (auto gt_file = ds.groundTruth(); gt_file && camera.size() >= 3) {
-    const Trajectory gt = readTrajectory(*gt_file);
+  if (ground_truth && camera.size() >= 3) {
     try {
-      summary.ate = computeAte(gt, camera);
-      summary.rpe = computeRpe(gt, camera);
+      summary.ate = computeAte(*ground_truth, camera);
+      summary.rpe = computeRpe(*ground_truth, camera);
     } catch (const std::invalid_argument& e) {
-      spdlog::warn("evaluation against {} failed: {}", gt_file->string(), e.what());
+      spdlog::warn("evaluation against {} failed: {}", ds.groundTruth()->string(), e.what());
     }
   }
   if (o.out.empty()) return summary;
@@ -275,11 +309,17 @@ RunSummary runDataset(const RunOptions& o) {
   writeTrajectory(o.out / "KeyFrameTrajectory.txt", system.keyFrameTrajectory(), "ilslam KeyFrameTrajectory");
   writeFile(o.out / "settings.yaml", settings.toYaml());
   writeModes(o.out / "modes.txt", summary.modes);
+  frame_log.write(o.out / "frames.csv");
+  writeMapFiles(system.mapSnapshot(), o.out, o.export_map, o.export_dense, o.dense_voxel_m, settings.depth_threshold_m);
+  if (ground_truth) copyGroundTruth(*ds.groundTruth(), o.out);
   const auto& st = summary.stats;
   auto timing = [](const Timing& t) { return nlohmann::ordered_json{{"median", t.median}, {"mean", t.mean}}; };
   nlohmann::ordered_json j{{"dataset", o.dataset.string()},
+                           {"partial", summary.partial},
                            {"frames", st.frames},
                            {"frames_tracked", st.frames_tracked},
+                           {"frames_weak", st.frames_weak},
+                           {"weak_events", st.weak_events},
                            {"frames_skipped", summary.skipped_frames},
                            {"lost_events", st.lost_events},
                            {"relocalisations", st.relocalisations},
@@ -305,6 +345,7 @@ RunSummary runDataset(const RunOptions& o) {
                                         {"asynchronous", settings.detector.asynchronous},
                                         {"detector_ms", timing(summary.detector)},
                                         {"removed_per_frame_regions", summary.mean_removed_step1},
+                                        {"moving_regions_released", summary.moving_regions_released},
                                         {"removed_per_frame_epipolar", summary.mean_removed_step2},
                                         {"removed_per_frame_reprojection", summary.mean_removed_step2b},
                                         {"epipolar_outcomes", summary.epipolar_outcomes},
@@ -359,9 +400,10 @@ RunSummary runDataset(const RunOptions& o) {
 
 void printSummary(const RunSummary& s) {
   const auto& st = s.stats;
-  std::printf("frames %zu, tracked %zu (%.1f %%), lost events %d, relocalisations %d, keyframes %zu, map points %zu\n",
-              st.frames, st.frames_tracked, st.frames ? 100.0 * st.frames_tracked / st.frames : 0.0, st.lost_events,
-              st.relocalisations, st.keyframes, st.map_points);
+  std::printf("frames %zu, tracked %zu (%.1f %%; weak %zu), lost events %d, weak events %d, relocalisations %d, "
+              "keyframes %zu, map points %zu\n",
+              st.frames, st.frames_tracked, st.frames ? 100.0 * st.frames_tracked / st.frames : 0.0, st.frames_weak,
+              st.lost_events, st.weak_events, st.relocalisations, st.keyframes, st.map_points);
   std::printf("time per frame: extraction %.1f ms, tracking %.1f ms, both %.1f ms, whole frame %.1f ms (medians); %.1f s "
               "for a %.1f s sequence (%.2fx real time); peak memory %.0f MB\n",
               s.extraction.median, s.tracking.median, s.extraction_tracking.median, s.frame.median, s.wall_s, s.sequence_s,

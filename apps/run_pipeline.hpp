@@ -2,6 +2,7 @@
 // Running the SLAM system over a TUM-layout sequence folder and writing the results: shared by `ilslam run`,
 // `ilslam demo` and the benchmarks.
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -30,6 +31,12 @@ struct RunOptions {
   bool asynchronous = false, segmentation = false, no_epipolar = false;
   std::string lines;                   // never | always | aware; empty: the settings' (default aware)
   std::size_t save_frames = 0;         // every N-th frame drawn into OUT/frames/ (0: none)
+  // The map as PLY (OUT/map.ply is always written), a dense cloud from the keyframes, every frame's dynamic mask.
+  std::filesystem::path export_map, export_dense;
+  double dense_voxel_m = 0.01;
+  bool save_masks = false;             // OUT/masks/NAME.png, named like the rgb image
+  // Polled before each frame: true stops the run there (threads joined, results written, marked partial).
+  std::function<bool()> stop_requested;
 };
 
 struct Timing {
@@ -54,12 +61,14 @@ struct FrameModeRecord {
 };
 
 struct RunSummary {
+  bool partial = false;  // stopped by RunOptions::stop_requested before the last frame
   SystemStats stats;
   std::size_t skipped_frames = 0;
   Timing extraction, tracking, extraction_tracking, frame;
   double wall_s = 0, sequence_s = 0, peak_memory_mb = 0;
   Timing detector;
   double mean_removed_step1 = 0, mean_removed_step2 = 0, mean_removed_step2b = 0;  // regions, epipolar, reprojection
+  std::size_t moving_regions_released = 0;  // held moving regions found static later (DynamicSettings)
   std::map<std::string, std::size_t> epipolar_outcomes;
   std::optional<RemovalQuality> removal;
   std::string detector_source;  // "none", "file", "onnxruntime", "opencv"

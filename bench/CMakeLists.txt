@@ -14,3 +14,7 @@ target_compile_definitions(bench_detector PRIVATE ILSLAM_SHARED_DIR="${ILSLAM_SH
 add_executable(bench_line_matching bench_line_matching.cpp)
 target_include_directories(bench_line_matching PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(bench_line_matching PRIVATE ilslam)
+
+add_executable(bench_relocalisation bench_relocalisation.cpp)
+target_include_directories(bench_relocalisation PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(bench_relocalisation PRIVATE ilslam)

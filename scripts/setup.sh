@@ -12,6 +12,10 @@ APT_PACKAGES=(
   libopencv-dev libopencv-contrib-dev libeigen3-dev libceres-dev libsuitesparse-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  chromium  # the report's browser test (tests/test_report.cpp) opens the page in headless Chromium
+  # Photo textures of the harder sim presets (docs/sim.md): OpenCV's sample photos (Apache-2.0 / BSD-3-Clause)
+  # and Ubuntu Touch wallpapers (CC-BY / CC-BY-SA / CC0). Without them `ilslam sim` uses procedural textures.
+  opencv-doc lomiri-wallpapers-16.04
 )
 # npm only fetches ONNX Runtime; a machine may already have it from another source (e.g. a nodejs build that
 # bundles npm), in which case Debian's npm package would conflict.
@@ -57,6 +61,23 @@ if [ "${ILSLAM_SKIP_ONNXRUNTIME:-0}" != "1" ] && [ "$(uname -m)" = "x86_64" ]; t
   # The library's SONAME is libonnxruntime.so.1: the loader looks for that name.
   if [ -f "$ORT_DIR/lib/libonnxruntime.so" ] && [ ! -e "$ORT_DIR/lib/libonnxruntime.so.1" ]; then
     ln -s libonnxruntime.so "$ORT_DIR/lib/libonnxruntime.so.1"
+  fi
+fi
+
+# The HTML report (`ilslam report`) inlines three.js and uPlot, and its browser test drives Debian's Chromium with
+# playwright-core: pinned versions from the npm registry into .deps/js (git-ignored), no package script run.
+JS_PACKAGES="three@0.187.0 uplot@1.6.32 playwright-core@1.64.1"
+JS_DIR="$ROOT/.deps/js"
+if [ -f "$JS_DIR/.version" ] && [ "$(cat "$JS_DIR/.version")" = "$JS_PACKAGES" ]; then
+  echo "[setup] report JavaScript libraries: present in $JS_DIR"
+else
+  echo "[setup] fetching the report's JavaScript libraries (npm: $JS_PACKAGES)"
+  mkdir -p "$JS_DIR"
+  # shellcheck disable=SC2086
+  if npm install --prefix "$JS_DIR" --no-save --ignore-scripts --no-audit --no-fund --loglevel=error $JS_PACKAGES; then
+    echo "$JS_PACKAGES" > "$JS_DIR/.version"
+  else
+    echo "[setup] WARNING: could not fetch the JavaScript libraries; 'ilslam report' will say what is missing"
   fi
 fi
 

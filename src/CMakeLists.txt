@@ -9,6 +9,8 @@ add_library(ilslam STATIC
   io/camera.cpp
   io/tum_dataset.cpp
   io/trajectory_io.cpp
+  io/atomic_file.cpp
+  io/sim_meta.cpp
   eval/alignment.cpp
   eval/statistics.cpp
   eval/ate.cpp
@@ -30,6 +32,12 @@ add_library(ilslam STATIC
   sim/sensor.cpp
   sim/cutouts.cpp
   sim/sequence.cpp
+  sim/presets.cpp
+  sim/kinect_effects.cpp
+  sim/walk_styles.cpp
+  sim/photo_people.cpp
+  sim/photo_textures.cpp
+  sim/scenes_extra.cpp
   feature/orb_extractor.cpp
   feature/line_extractor.cpp
   aware/feature_quality.cpp
@@ -41,12 +49,21 @@ add_library(ilslam STATIC
   map/keyframe.cpp
   map/map.cpp
   match/matcher.cpp
+  loop/vocabulary.cpp
+  loop/vocabulary_file.cpp
+  loop/keyframe_database.cpp
+  match/bow_matcher.cpp
   optimize/reprojection_residual.cpp
   optimize/pose_optimizer.cpp
   optimize/bundle_adjustment.cpp
   mapping/local_mapper.cpp
   track/tracker.cpp
   system.cpp
+  settings/setting_kinds.cpp
+  settings/settings_table.cpp
+  settings/orbslam_settings.cpp
+  settings/settings_io.cpp
+  map_snapshot.cpp
 )
 target_include_directories(ilslam PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(ilslam

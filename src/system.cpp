@@ -1,7 +1,7 @@
 #include "ilslam/system.hpp"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <chrono>
@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "io/errors.hpp"
+#include "map/keypoint_colours.hpp"
 
 namespace ilslam {
 namespace {
@@ -57,158 +58,6 @@ SensorModel makeSensor(const SystemSettings& s, const OrbExtractor& orb) {
 
 }  // namespace
 
-SystemSettings SystemSettings::load(const std::filesystem::path& file) {
-  SystemSettings s;
-  s.camera = loadCameraSettings(file);
-  YAML::Node root;
-  try {
-    root = YAML::Load(readSettingsText(file));
-  } catch (const YAML::Exception& e) {
-    throw InputError(file, e.mark.line + 1, "invalid YAML: " + e.msg);
-  }
-  // A default-constructed YAML::Node is a defined null, not "absent": test the section and the key apart.
-  auto lookup = [&](const char* section, const char* key) {
-    const YAML::Node& croot = root;
-    if (!croot[section]) return YAML::Node();
-    const YAML::Node n = croot[section][key];
-    return !n || n.IsNull() ? YAML::Node() : n;
-  };
-  auto get = [&](const char* section, const char* key, auto& value) {
-    const YAML::Node n = lookup(section, key);
-    if (n.IsNull()) return;
-    try {
-      value = n.as<std::decay_t<decltype(value)>>();
-    } catch (const YAML::Exception&) {
-      throw InputError(file, n.Mark().line + 1, fmt::format("key '{}.{}' has a wrong type", section, key));
-    }
-  };
-  // A value named by a word: `parse` throws std::invalid_argument saying what it accepts.
-  auto getParsed = [&](const char* section, const char* key, auto parse, auto& value) {
-    std::string word;
-    get(section, key, word);
-    if (word.empty()) return;
-    try {
-      value = parse(word);
-    } catch (const std::invalid_argument& e) {
-      throw InputError(file, lookup(section, key).Mark().line + 1, e.what());
-    }
-  };
-  get("orb", "features", s.orb.features);
-  get("orb", "scale_factor", s.orb.scale_factor);
-  get("orb", "levels", s.orb.levels);
-  get("orb", "fast_threshold", s.orb.fast_threshold);
-  get("orb", "fast_min_threshold", s.orb.fast_min_threshold);
-  get("tracking", "max_frames_between_keyframes", s.tracking.max_frames_between_keyframes);
-  get("tracking", "min_local_map_inliers", s.tracking.min_local_map_inliers);
-  get("tracking", "local_map_radius", s.tracking.local_map_radius);
-  get("mapping", "ba_window", s.mapping.ba_window);
-  get("mapping", "triangulation_neighbours", s.mapping.triangulation_neighbours);
-  get("mapping", "redundancy", s.mapping.redundancy);
-  get("rgbd", "virtual_baseline_m", s.virtual_baseline_m);
-  get("rgbd", "disparity_sigma_px", s.disparity_sigma_px);
-  get("rgbd", "depth_relative_error", s.depth_relative_error);
-  get("rgbd", "depth_threshold_m", s.depth_threshold_m);
-  get("dynamic", "enabled", s.dynamic.enabled);
-  get("dynamic", "min_score", s.dynamic.min_score);
-  get("dynamic", "use_masks", s.dynamic.use_masks);
-  get("dynamic", "box_depth_margin_m", s.dynamic.box_depth_margin_m);
-  get("dynamic", "box_depth_edge_px", s.dynamic.box_depth_edge_px);
-  get("dynamic", "reextract_below", s.dynamic.reextract_below);
-  get("dynamic", "hold_frames", s.dynamic.hold_frames);
-  get("dynamic", "hold_grow_px", s.dynamic.hold_grow_px);
-  get("dynamic", "epipolar", s.dynamic.epipolar);
-  get("dynamic", "epipolar_threshold_px", s.dynamic.epipolar_threshold_px);
-  get("dynamic", "reprojection", s.dynamic.reprojection);
-  get("dynamic", "reprojection_threshold_px", s.dynamic.reprojection_threshold_px);
-  get("dynamic", "prior_gate_px", s.dynamic.prior_gate_px);
-  get("dynamic", "moving_region_min_points", s.dynamic.moving_region_min_points);
-  get("dynamic", "moving_region_epipolar", s.dynamic.moving_region_epipolar);
-  get("dynamic", "moving_region_min_conditioning", s.dynamic.moving_region_min_conditioning);
-  if (root["dynamic"] && root["dynamic"]["classes"]) {
-    s.dynamic.classes.clear();
-    for (const auto& c : root["dynamic"]["classes"]) {
-      const auto name = c.as<std::string>();
-      if (cocoClassIndex(name) < 0)
-        throw InputError(file, c.Mark().line + 1, "dynamic.classes: '" + name + "' is not a COCO class name");
-      s.dynamic.classes.insert(name);
-    }
-  }
-  std::string model;
-  get("detector", "model", model);
-  if (!model.empty()) s.detector.model = model;
-  get("detector", "backend", s.detector.backend);
-  get("detector", "input_size", s.detector.input_size);
-  get("detector", "confidence", s.detector.confidence);
-  get("detector", "nms_iou", s.detector.nms_iou);
-  get("detector", "asynchronous", s.detector.asynchronous);
-  get("detector", "async_margin_px", s.detector.async_margin_px);
-  getParsed("lines", "use", parseLineUse, s.line_use);
-  get("lines", "c_base", s.quality.c_base);
-  get("lines", "threshold", s.quality.threshold);
-  get("lines", "sub_grid", s.quality.sub_grid);
-  get("lines", "min_length_px", s.lines.min_length_px);
-  get("lines", "half_resolution", s.lines.half_resolution);
-  get("lines", "max_lines", s.lines.max_lines);
-  get("lines", "match_threshold", s.lines.match_threshold);
-  get("lines", "ratio", s.lines.ratio);
-  get("lines", "window_px", s.lines.window_px);
-  get("lines", "keyframe_after_frames", s.lines.keyframe_after_frames);
-  get("lines", "weight_length", s.lines.weight_length);
-  get("lines", "weight_angle", s.lines.weight_angle);
-  get("lines", "weight_response", s.lines.weight_response);
-  get("lines", "sigma_px", s.line_optimisation.sigma_px);
-  getParsed("lines", "residual", parseLineResidualKind, s.line_optimisation.kind);
-  if (s.quality.c_base <= 0 || s.quality.sub_grid < 1 || s.lines.min_length_px < 0 ||
-      s.line_optimisation.sigma_px <= 0 || s.lines.keyframe_after_frames < 0)
-    throw InputError(file, 0,
-                     "lines: c_base and sigma_px must be > 0, sub_grid >= 1, min_length_px and keyframe_after_frames >= 0");
-  // ORB-SLAM keys users already have.
-  if (root["ORBextractor.nFeatures"]) s.orb.features = root["ORBextractor.nFeatures"].as<int>();
-  if (root["ORBextractor.scaleFactor"]) s.orb.scale_factor = root["ORBextractor.scaleFactor"].as<double>();
-  if (root["ORBextractor.nLevels"]) s.orb.levels = root["ORBextractor.nLevels"].as<int>();
-  if (root["ORBextractor.iniThFAST"]) s.orb.fast_threshold = root["ORBextractor.iniThFAST"].as<int>();
-  if (root["ORBextractor.minThFAST"]) s.orb.fast_min_threshold = root["ORBextractor.minThFAST"].as<int>();
-  if (s.orb.features < 100 || s.orb.levels < 1 || s.orb.scale_factor <= 1.0)
-    throw InputError(file, 0, "orb: features must be >= 100, levels >= 1 and scale_factor > 1");
-  return s;
-}
-
-std::string SystemSettings::toYaml() const {
-  std::string classes;
-  for (const auto& c : dynamic.classes) classes += (classes.empty() ? "" : ", ") + ("\"" + c + "\"");
-  const std::string dyn = fmt::format(
-      "dynamic:\n  enabled: {}\n  classes: [{}]\n  min_score: {}\n  use_masks: {}\n  box_depth_margin_m: {}\n"
-      "  box_depth_edge_px: {}\n  reextract_below: {}\n  hold_frames: {}\n  hold_grow_px: {}\n"
-      "  epipolar: {}\n"
-      "  epipolar_threshold_px: {}\n  reprojection: {}\n  reprojection_threshold_px: {}\n  prior_gate_px: {}\n"
-      "  moving_region_min_points: {}\n  moving_region_epipolar: {}\n  moving_region_min_conditioning: {}\ndetector:\n  model: \"{}\"\n  backend: {}\n  input_size: {}\n  confidence: {}\n"
-      "  nms_iou: {}\n  asynchronous: {}\n  async_margin_px: {}\n",
-      dynamic.enabled, classes, dynamic.min_score, dynamic.use_masks, dynamic.box_depth_margin_m,
-      dynamic.box_depth_edge_px, dynamic.reextract_below, dynamic.hold_frames, dynamic.hold_grow_px,
-      dynamic.epipolar, dynamic.epipolar_threshold_px, dynamic.reprojection, dynamic.reprojection_threshold_px,
-      dynamic.prior_gate_px, dynamic.moving_region_min_points, dynamic.moving_region_epipolar,
-      dynamic.moving_region_min_conditioning, detector.model.string(), detector.backend,
-      detector.input_size, detector.confidence, detector.nms_iou,
-      detector.asynchronous, detector.async_margin_px);
-  const std::string lin = fmt::format(
-      "lines:\n  use: {}\n  c_base: {}\n  threshold: {}\n  sub_grid: {}\n  min_length_px: {}\n  half_resolution: {}\n"
-      "  max_lines: {}\n  match_threshold: {}\n  ratio: {}\n  window_px: {}\n  weight_length: {}\n  weight_angle: {}\n"
-      "  weight_response: {}\n  residual: {}\n  sigma_px: {}\n  keyframe_after_frames: {}\n",
-      toString(line_use), quality.c_base, quality.threshold, quality.sub_grid, lines.min_length_px, lines.half_resolution,
-      lines.max_lines, lines.match_threshold, lines.ratio, lines.window_px, lines.weight_length, lines.weight_angle,
-      lines.weight_response, toString(line_optimisation.kind), line_optimisation.sigma_px, lines.keyframe_after_frames);
-  return dyn + lin + cameraSettingsYaml(camera) +
-         fmt::format("orb:\n  features: {}\n  scale_factor: {}\n  levels: {}\n  fast_threshold: {}\n"
-                     "  fast_min_threshold: {}\ntracking:\n  max_frames_between_keyframes: {}\n"
-                     "  min_local_map_inliers: {}\n  local_map_radius: {}\nmapping:\n  ba_window: {}\n"
-                     "  triangulation_neighbours: {}\n  redundancy: {}\nrgbd:\n  virtual_baseline_m: {}\n"
-                     "  depth_threshold_m: {}\n  disparity_sigma_px: {}\n  depth_relative_error: {}\ndeterministic: {}\n",
-                     orb.features, orb.scale_factor, orb.levels, orb.fast_threshold, orb.fast_min_threshold,
-                     tracking.max_frames_between_keyframes, tracking.min_local_map_inliers, tracking.local_map_radius,
-                     mapping.ba_window, mapping.triangulation_neighbours, mapping.redundancy, virtual_baseline_m,
-                     depth_threshold_m, disparity_sigma_px, depth_relative_error, deterministic);
-}
-
 System::System(const SystemSettings& settings)
     : settings_(settings), extractor_(settings.orb), line_extractor_(settings.lines, settings.camera) {
   settings_.camera.validate();
@@ -220,6 +69,7 @@ System::System(const SystemSettings& settings)
   settings_.mapping.line_optimisation = settings_.line_optimisation;
   mapper_ = std::make_unique<LocalMapper>(*map_, settings_.mapping, !settings_.deterministic);
   tracker_ = std::make_unique<Tracker>(*map_, *mapper_, settings_.tracking, settings_.lines, settings_.line_optimisation);
+  loadVocabulary();
   if (settings_.dynamic.enabled && !settings_.detector.model.empty()) {
     YoloSettings y;
     y.model = settings_.detector.model;
@@ -235,6 +85,24 @@ System::System(const SystemSettings& settings)
 
 System::~System() { shutdown(); }
 
+void System::loadVocabulary() {
+  const auto& file = settings_.vocabulary;
+  std::error_code ec;
+  if (file.empty() || !std::filesystem::is_regular_file(file, ec)) {
+    const std::string why = file.empty() ? "no vocabulary given" : file.string() + ": no such vocabulary file";
+    const std::string what = fmt::format("{}: relocalisation matches descriptors against {} keyframes instead of "
+                                         "bag-of-words candidates", why, settings_.tracking.relocalisation_candidates);
+    if (file.empty()) spdlog::info("{}", what);
+    else spdlog::warn("{}", what);
+    return;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  vocabulary_ = std::make_unique<Vocabulary>(Vocabulary::load(file));
+  tracker_->setPlaceRecognition(vocabulary_.get(), &keyframe_database_);
+  mapper_->setKeyFrameDatabase(&keyframe_database_);
+  spdlog::debug("vocabulary {}: {} words, loaded in {:.0f} ms", file.string(), vocabulary_->wordCount(), msSince(t0));
+}
+
 System::DetectionResult System::runDetector(const cv::Mat& bgr) {
   std::lock_guard<std::mutex> lock(detector_mutex_);
   const auto t0 = std::chrono::steady_clock::now();
@@ -247,7 +115,8 @@ void System::prefetchDetection(const cv::Mat& bgr, double timestamp) {
   std::future<DetectionResult> dropped;  // declared before the lock: waited for after it is released
   std::lock_guard<std::mutex> lock(prefetch_mutex_);
   dropped = std::move(prefetched_);
-  prefetched_ = std::async(std::launch::async, [this, image = bgr] { return runDetector(image); });
+  // A copy: the caller may reuse its decode buffer for the next frame while the detector still reads this one.
+  prefetched_ = std::async(std::launch::async, [this, image = bgr.clone()] { return runDetector(image); });
   prefetched_stamp_ = timestamp;
 }
 
@@ -323,10 +192,10 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
     // budget the objects and their surroundings took, not how much depth gave back (else the refinement would
     // re-extract less and keep fewer static keypoints).
     cv::Mat box_mask;
+    DynamicSettings region = dyn;
     if (!input.dynamic_mask.empty()) {
       mask = box_mask = input.dynamic_mask;
     } else {
-      DynamicSettings region = dyn;
       if (input.detections) {
         dets = *input.detections;
       } else if (sync_detection.valid()) {
@@ -369,11 +238,36 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
       out.removed_by_epipolar = epipolar.removed;
     }
     if (dyn.epipolar && dyn.reprojection) {
-      std::optional<RigidMotion> prior;  // constant velocity, as tracking predicts it
-      if (last_motion_) prior = rigidMotionOf(*last_motion_);
+      std::optional<RigidMotion> prior;  // constant velocity: tracking's own motion model
+      if (tracker_->velocity()) prior = rigidMotionOf(*tracker_->velocity());
       reprojection = reprojectionCheck(flow, prev_depth_, prev_mask_, camera_K_, camera_dist_, raw, keep, dyn, prior,
                                        removed_by_epipolar);
       out.removed_by_reprojection = reprojection.removed;
+      // Held moving regions whose keypoints now move with the camera were false ones (blur or noise made static
+      // keypoints look alike off the motion once): released, and their keypoints on the motion come back.
+      std::vector<Detection> held_moving;
+      for (const auto& d : dets)
+        if (d.class_name == kMovingClass) held_moving.push_back(d);
+      if (!held_moving.empty() && reprojection.checked && input.dynamic_mask.empty()) {
+        std::vector<char> consistent;
+        const std::vector<char> with_camera = regionsMovingWithCamera(held_moving, flow, prev_depth_, camera_K_,
+                                                                      camera_dist_, raw, reprojection, dyn, consistent);
+        std::vector<Detection> released;
+        for (std::size_t r = 0; r < held_moving.size(); ++r)
+          if (with_camera[r]) released.push_back(held_moving[r]);
+        if (!released.empty()) {
+          detection_memory_.release(released);
+          std::erase_if(dets, [&](const Detection& d) {
+            return std::any_of(released.begin(), released.end(), [&](const Detection& r) { return r.box == d.box; });
+          });
+          mask = region.box_depth_margin_m > 0 ? dynamicRegionMask(dets, bgr.size(), region, depth)
+                                               : dynamicRegionMask(dets, bgr.size(), region);
+          for (std::size_t i = 0; i < raw.size(); ++i)
+            if (in_region[i] && consistent[i] && !inMask(mask, raw[i].pt))
+              keep[i] = 1, in_region[i] = 0, --out.removed_by_regions;
+          out.regions_released = static_cast<int>(released.size());
+        }
+      }
       // A group of keypoints moving alike is an object the detector missed: its region goes, and is held.
       const std::vector<Detection> movers = movingRegions(reprojection, dyn, gray);
       if (!movers.empty() && input.dynamic_mask.empty()) {
@@ -397,12 +291,13 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
     lines = extractStaticLines(std::move(early), depth, mask, epipolar, reprojection, out);
   }
   last_mode_ = out.mode;
-  if (dyn.enabled) {
-    prev_gray_ = gray;
-    prev_mask_ = mask;
-    prev_depth_ = depth;
+  if (dyn.enabled) {  // owned copies: the caller may reuse its buffers (every camera driver does)
+    prev_gray_ = gray.data == bgr.data ? gray.clone() : gray;
+    prev_mask_ = mask.data == input.dynamic_mask.data ? mask.clone() : mask;
+    prev_depth_ = depth.clone();
   }
   if (settings_.collect_removal_details) out.detections = dets;
+  if (settings_.collect_removal_details) out.dynamic_mask = mask;
   out.keypoints = static_cast<int>(raw.size());
   if (settings_.collect_removal_details) {
     in_region.resize(raw.size(), 0);
@@ -411,11 +306,17 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
       out.removal.push_back(keep[i] ? 0 : (in_region[i] ? 1 : 2));
     }
   }
-  auto frame = std::make_unique<Frame>(next_frame_id_++, timestamp, raw, desc, keep, depth, &sensor_);
-  frame->dynamic_mask = mask;
+  auto frame = std::make_unique<Frame>(next_frame_id_++, timestamp, raw, desc, keep,
+                                       dyn.enabled ? prev_depth_ : depth.clone(), &sensor_);
+  frame->dynamic_mask = prev_mask_;  // empty without dynamic removal
   frame->mode = out.mode;
   frame->quality = out.quality.score;
   frame->setLines(lines);
+  frame->colours = keypointColours(raw, keep, bgr);  // map points made from this frame take their colour here
+  if (settings_.keyframe_image_step > 0 && bgr.channels() == 3) {  // read only within this track() call
+    frame->colour_image = bgr;
+    frame->keyframe_image_step = settings_.keyframe_image_step;
+  }
   out.extraction_ms = msSince(t0);
   t0 = std::chrono::steady_clock::now();
   // The map is not started on a frame whose points no geometric check has seen (the very first one): whatever
@@ -426,12 +327,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   if (!wait_for_check) r = tracker_->track(std::move(frame));
   else ++frames_before_map_;
   out.tracking_ms = msSince(t0);
-  // The camera's last frame-to-frame motion, the prior of the next frame's reprojection check.
-  const bool tracked = r.state == TrackingState::Ok && !r.relocalised;
-  last_motion_.reset();
-  if (tracked && last_T_cw_) last_motion_ = r.T_cw * last_T_cw_->inverse();
-  last_T_cw_.reset();
-  if (tracked) last_T_cw_ = r.T_cw;
+  if (r.keyframe) mapper_->waitUntilQueuedAtMost(settings_.tracking.max_queued_keyframes);
   if (settings_.deterministic) {
     t0 = std::chrono::steady_clock::now();
     mapper_->processQueued();
@@ -500,28 +396,19 @@ std::vector<LineFeature> System::extractStaticLines(LineCandidates candidates, c
   return kept;
 }
 
-Eigen::Isometry3d System::keyFramePose(const KeyFrame* kf) const {
-  // A culled keyframe is placed relative to its parent (recursively up to a live one).
-  Eigen::Isometry3d T_rel = Eigen::Isometry3d::Identity();
-  int guard = 0;
-  while (kf->isBad() && kf->parent() && guard++ < 10000) {
-    T_rel = T_rel * kf->poseRelativeToParent();
-    kf = kf->parent();
-  }
-  return T_rel * kf->pose();
-}
-
 Trajectory System::cameraTrajectory() const {
+  std::lock_guard<std::mutex> map_lock(map_->updateMutex());  // no half-written BA result
   Trajectory t;
   for (const auto& r : tracker_->records()) {
     if (!r.tracked || !r.reference) continue;
-    const Eigen::Isometry3d T_cw = r.T_c_ref * keyFramePose(r.reference);
+    const Eigen::Isometry3d T_cw = r.T_c_ref * resolvedPose(r.reference);
     t.push_back(StampedPose::fromIsometry(r.timestamp, T_cw.inverse()));
   }
   return t;
 }
 
 Trajectory System::keyFrameTrajectory() const {
+  std::lock_guard<std::mutex> map_lock(map_->updateMutex());
   Trajectory t;
   for (const auto& kf : map_->keyFrames()) t.push_back(StampedPose::fromIsometry(kf->timestamp, kf->poseInverse()));
   return t;
@@ -530,14 +417,15 @@ Trajectory System::keyFrameTrajectory() const {
 SystemStats System::stats() const {
   SystemStats s;
   s.frames = tracker_->records().size() + frames_before_map_;
-  for (const auto& r : tracker_->records()) s.frames_tracked += r.tracked;
+  for (const auto& r : tracker_->records()) s.frames_tracked += r.tracked, s.frames_weak += r.weak;
+  s.weak_events = tracker_->weakEvents();
   s.keyframes = map_->keyFrameCount();
   s.map_points = map_->mapPointCount();
   s.map_lines = map_->mapLineCount();
   s.lost_events = tracker_->lostEvents();
   s.relocalisations = tracker_->relocalisations();
-  s.dynamic_points_culled = tracker_->dynamicPointsCulled();
   s.mapping = mapper_->stats();
+  s.dynamic_points_culled = static_cast<int>(s.mapping.points_culled_dynamic);
   return s;
 }
 

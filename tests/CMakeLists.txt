@@ -10,14 +10,22 @@ add_executable(ilslam_tests
   test_eval_reference.cpp
   test_cli.cpp
   test_sim.cpp
+  test_sim_hard.cpp
   test_yolo.cpp
   test_slam.cpp
   test_dynamic.cpp
   test_lines.cpp
+  test_report.cpp
+  test_settings.cpp
+  test_bad_input.cpp
+  test_foundations.cpp
+  test_generalisation.cpp
+  test_vocabulary.cpp
+  test_keyframe_database.cpp
   helpers/temp_dir.cpp
 )
 target_include_directories(ilslam_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ilslam_tests PRIVATE ilslam GTest::gtest GTest::gtest_main)
+target_link_libraries(ilslam_tests PRIVATE ilslam ilslam_report GTest::gtest GTest::gtest_main yaml-cpp)  # yaml-cpp: test_settings reads the YAML written
 target_compile_definitions(ilslam_tests PRIVATE
   ILSLAM_SHARED_DIR="${ILSLAM_SHARED_DIR}"
   ILSLAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

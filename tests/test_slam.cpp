@@ -319,11 +319,21 @@ TEST(System, BadInputIsRejectedOrSurvived) {
   EXPECT_EQ(system.track(cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)), f.depth, 0.03).state,
             TrackingState::NotInitialized);
   EXPECT_EQ(system.track(f.rgb, f.depth, 0.06).state, TrackingState::Ok);
-  // Then a run of black frames: lost, and found again when the images return.
-  for (int k = 0; k < 3; ++k) system.track(cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)), f.depth, 0.1 + k * 0.03);
-  EXPECT_EQ(system.stats().lost_events, 1);
+  // Then a few black frames: weak tracking keeps a pose (the motion model's), and tracking resumes without a loss.
+  for (int k = 0; k < 3; ++k)
+    EXPECT_EQ(system.track(cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)), f.depth, 0.1 + k * 0.03).state,
+              TrackingState::Weak);
   const RgbdFrame g = ds.load(1);
-  EXPECT_EQ(system.track(g.rgb, g.depth, 0.3).state, TrackingState::Ok);
+  EXPECT_EQ(system.track(g.rgb, g.depth, 0.2).state, TrackingState::Ok);
+  EXPECT_EQ(system.stats().lost_events, 0);
+  EXPECT_EQ(system.stats().weak_events, 1);
+  EXPECT_EQ(system.stats().frames_weak, 3u);
+  // Black for longer than weak tracking lasts: lost, and found again by relocalisation when the images return.
+  const int black = settings.tracking.weak_max_frames + 2;
+  for (int k = 0; k < black; ++k) system.track(cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)), f.depth, 0.3 + k * 0.03);
+  EXPECT_EQ(system.stats().lost_events, 1);
+  const RgbdFrame h = ds.load(2);
+  EXPECT_EQ(system.track(h.rgb, h.depth, 0.3 + black * 0.03).state, TrackingState::Ok);
   EXPECT_EQ(system.stats().relocalisations, 1);
 }
 

@@ -21,6 +21,9 @@
 #include "dynamic/yolo_v8.hpp"
 #include "feature/orb_extractor.hpp"
 #include "io/camera.hpp"
+#include "loop/keyframe_database.hpp"
+#include "loop/vocabulary.hpp"
+#include "ilslam/map_snapshot.hpp"
 #include "mapping/local_mapper.hpp"
 #include "track/tracker.hpp"
 
@@ -51,9 +54,14 @@ struct SystemSettings {
   double depth_relative_error = 0.005;
   double depth_threshold_m = 3.0;    // points farther than this are not created from depth
   bool deterministic = false;        // local mapping inline after each frame: the same input gives the same output
+  // Bag-of-words vocabulary (docs/vocabulary.md) for relocalisation; empty or missing: relocalisation matches
+  // descriptors against tracking.relocalisation_candidates keyframes instead (with a warning). `ilslam run` defaults
+  // to the shipped vocabulary/ilslam_orb_vocab.bin.
+  std::filesystem::path vocabulary;
   DynamicSettings dynamic;           // removal of keypoints on moving objects (enabled = false: ORB-SLAM3-like)
   DetectorSettings detector;
   bool collect_removal_details = false;  // fill TrackOutput::raw_points / removal / lines (evaluation, pictures)
+  int keyframe_image_step = 0;  // > 0: keyframes keep colour, depth and mask at 1/step size (MapSnapshot, dense export)
   // Feature-aware line assistance: the score Q decides per frame (aware), or lines never / always.
   LineUse line_use = LineUse::Aware;
   FeatureQualitySettings quality;
@@ -80,6 +88,7 @@ struct TrackOutput {
   int inliers = 0;
   double extraction_ms = 0, tracking_ms = 0, mapping_ms = 0, detector_ms = 0;
   int keypoints = 0, removed_by_regions = 0, removed_by_epipolar = 0, removed_by_reprojection = 0;
+  int regions_released = 0;  // held moving regions found static in this frame (their keypoints came back)
   EpipolarOutcome epipolar = EpipolarOutcome::NoPreviousFrame;
   bool detection_ran = false;
   bool reextracted = false;  // features extracted again outside the dynamic regions
@@ -97,11 +106,13 @@ struct TrackOutput {
   std::vector<uint8_t> line_status;
   std::vector<Detection> detections;
   std::vector<Detection> moving_regions;  // found by the reprojection check in this frame (class "moving")
+  cv::Mat dynamic_mask;                   // CV_8U, non-zero = dynamic (empty without dynamic removal)
 };
 
 struct SystemStats {
   std::size_t frames = 0, frames_tracked = 0, keyframes = 0, map_points = 0, map_lines = 0;
-  int lost_events = 0, relocalisations = 0, dynamic_points_culled = 0;
+  std::size_t frames_weak = 0;  // of frames_tracked: posed by weak tracking (few inliers or the motion model)
+  int lost_events = 0, weak_events = 0, relocalisations = 0, dynamic_points_culled = 0;
   MappingStats mapping;
 };
 
@@ -129,10 +140,15 @@ class System {
   Trajectory cameraTrajectory() const;
   Trajectory keyFrameTrajectory() const;
   SystemStats stats() const;
+  // A copy of the map as it is now: points with their colour, lines, keyframe poses (and images with
+  // keyframe_image_step), for export and viewers; safe while the system runs.
+  MapSnapshot mapSnapshot() const;
   const SystemSettings& settings() const { return settings_; }
 
  private:
-  Eigen::Isometry3d keyFramePose(const KeyFrame* kf) const;  // T_cw, also for culled keyframes
+  // Loads settings_.vocabulary and hands it with the keyframe database to tracking and mapping; a missing file only
+  // warns (brute-force relocalisation), a corrupt one throws InputError.
+  void loadVocabulary();
   // LSD lines of a frame with their samples' flow into the previous frame (before dynamic removal).
   struct LineCandidates {
     std::vector<LineFeature> lines;
@@ -152,6 +168,9 @@ class System {
   cv::Mat camera_K_, camera_dist_;  // for the geometric checks on raw pixels (dist empty: undistorted camera)
   OrbExtractor extractor_;
   LineExtractor line_extractor_;
+  // Before the map, mapper and tracker, which hold pointers to them.
+  std::unique_ptr<Vocabulary> vocabulary_;  // null: brute-force relocalisation
+  KeyFrameDatabase keyframe_database_;
   std::unique_ptr<Map> map_;
   std::unique_ptr<LocalMapper> mapper_;
   std::unique_ptr<Tracker> tracker_;
@@ -169,7 +188,6 @@ class System {
   std::vector<Detection> latest_detections_;
   DetectionMemory detection_memory_;  // missed detections held for a few frames
   cv::Mat prev_gray_, prev_mask_, prev_depth_;
-  std::optional<Eigen::Isometry3d> last_T_cw_, last_motion_;  // last tracked pose, and the motion into it
   FeatureMode last_mode_ = FeatureMode::Point;
 };
 

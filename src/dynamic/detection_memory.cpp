@@ -59,6 +59,10 @@ std::vector<Detection> DetectionMemory::update(const std::vector<Detection>& cur
   return out;
 }
 
+void DetectionMemory::release(const std::vector<Detection>& detections) {
+  for (const auto& d : detections) std::erase_if(held_, [&](const Held& h) { return sameObject(h.detection, d); });
+}
+
 void DetectionMemory::hold(const std::vector<Detection>& detections) {
   for (const auto& d : detections) {
     // The same object seen again replaces its held box (else boxes of one walker would pile up frame by frame).

@@ -20,6 +20,8 @@ class DetectionMemory {
                                 const std::vector<cv::KeyPoint>& keypoints, const DynamicSettings& dynamic);
   // Detections found after update() (the geometric checks' moving regions): held from the next frame on.
   void hold(const std::vector<Detection>& detections);
+  // Held detections found static after all (the geometric checks' regionsMovingWithCamera) are dropped.
+  void release(const std::vector<Detection>& detections);
 
  private:
   struct Held {

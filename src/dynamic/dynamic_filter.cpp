@@ -120,12 +120,12 @@ EpipolarResult epipolarCheck(const FlowTracks& tracks, const cv::Mat& prev_mask,
   }
   std::vector<cv::Point2f> model_prev, model_cur;
   std::vector<double> flow;
+  std::vector<char> in_model(cur.size(), 0);
   for (std::size_t k = 0; k < cur.size(); ++k) {
     if (!valid[k]) continue;
-    const bool was_dynamic =
-        !prev_mask.empty() && prev_mask.at<uint8_t>(std::min(cvRound(prev[k].y), prev_mask.rows - 1),
-                                                    std::min(cvRound(prev[k].x), prev_mask.cols - 1));
+    const bool was_dynamic = !prev_mask.empty() && inMask(prev_mask, prev[k]);
     if (was_dynamic) continue;
+    in_model[k] = 1;
     model_prev.push_back(prev[k]);
     model_cur.push_back(cur[k]);
     flow.push_back(cv::norm(cur[k] - prev[k]));
@@ -144,6 +144,8 @@ EpipolarResult epipolarCheck(const FlowTracks& tracks, const cv::Mat& prev_mask,
     for (std::size_t k = 0; k < cur.size(); ++k)
       flagged[k] = valid[k] && cv::norm(cur[k] - prev[k]) > s.still_flow_threshold_px;
   } else {
+    std::vector<double> distance(cur.size(), 0.0);  // to the epipolar line, or from the homography's transfer
+    double threshold = 0;
     std::vector<uchar> f_inliers, h_inliers;
     const cv::Mat F = cv::findFundamentalMat(model_prev, model_cur, cv::FM_RANSAC, s.epipolar_threshold_px, 0.99, f_inliers);
     const cv::Mat H = cv::findHomography(model_prev, model_cur, cv::RANSAC, 2.0 * s.epipolar_threshold_px, h_inliers);
@@ -157,13 +159,13 @@ EpipolarResult epipolarCheck(const FlowTracks& tracks, const cv::Mat& prev_mask,
       // and the homography is the better model; points far from its transfer are dynamic.
       r.outcome = EpipolarOutcome::Degenerate;
       r.H = cv::Matx33d(H);
+      const cv::Matx33d Hm(H);
       for (std::size_t k = 0; k < cur.size(); ++k) {
         if (!valid[k]) continue;
-        const cv::Mat x = (cv::Mat_<double>(3, 1) << prev[k].x, prev[k].y, 1.0);
-        const cv::Mat y = H * x;
-        const cv::Point2f p(static_cast<float>(y.at<double>(0) / y.at<double>(2)), static_cast<float>(y.at<double>(1) / y.at<double>(2)));
-        flagged[k] = cv::norm(p - cur[k]) > 2.0 * s.epipolar_threshold_px;
+        const cv::Vec3d y = Hm * cv::Vec3d(prev[k].x, prev[k].y, 1.0);
+        distance[k] = cv::norm(cv::Point2d(y[0] / y[2], y[1] / y[2]) - cv::Point2d(cur[k]));
       }
+      threshold = 2.0 * s.epipolar_threshold_px;
     } else {
       r.outcome = EpipolarOutcome::Checked;
       const cv::Matx33d Fm(F);
@@ -171,11 +173,23 @@ EpipolarResult epipolarCheck(const FlowTracks& tracks, const cv::Mat& prev_mask,
       for (std::size_t k = 0; k < cur.size(); ++k) {
         if (!valid[k]) continue;
         const cv::Vec3d line = Fm * cv::Vec3d(prev[k].x, prev[k].y, 1.0);
-        const double d = std::abs(line[0] * cur[k].x + line[1] * cur[k].y + line[2]) /
-                         std::sqrt(line[0] * line[0] + line[1] * line[1]);
-        flagged[k] = d > s.epipolar_threshold_px;
+        distance[k] = std::abs(line[0] * cur[k].x + line[1] * cur[k].y + line[2]) /
+                      std::sqrt(line[0] * line[0] + line[1] * line[1]);
       }
+      threshold = s.epipolar_threshold_px;
     }
+    // Blur, noise and flow errors differ between cameras and scenes: the threshold is at least noise_factor
+    // robust standard deviations (1.4826 x median) of the static model points' own distances.
+    std::vector<double> model_distances;
+    for (std::size_t k = 0; k < cur.size(); ++k)
+      if (in_model[k]) model_distances.push_back(distance[k]);
+    if (s.epipolar_noise_factor > 0 && !model_distances.empty()) {
+      std::nth_element(model_distances.begin(), model_distances.begin() + model_distances.size() / 2,
+                       model_distances.end());
+      threshold = std::max(threshold, s.epipolar_noise_factor * 1.4826 * model_distances[model_distances.size() / 2]);
+    }
+    r.threshold_px = threshold;
+    for (std::size_t k = 0; k < cur.size(); ++k) flagged[k] = valid[k] && distance[k] > threshold;
   }
   const int n_flagged = static_cast<int>(std::count(flagged.begin(), flagged.end(), 1));
   if (n_flagged > s.max_removed_share * cur.size()) {
@@ -189,34 +203,43 @@ EpipolarResult epipolarCheck(const FlowTracks& tracks, const cv::Mat& prev_mask,
 }
 
 namespace {
-// Depth at p: the nearest measured depth of its 3 x 3 neighbourhood. A corner on a depth edge is usually the
-// silhouette of the nearer surface and moves with it (the rule lines use too); 0 when nothing is measured.
-float nearestDepthAt(const cv::Mat& depth, cv::Point2f p) {
+// Nearest and farthest measured depth of p's 3 x 3 neighbourhood (0 when nothing is measured). A corner on a depth
+// edge is usually the silhouette of the nearer surface and moves with it (the rule lines use too); but it may as
+// well be a corner of the farther surface, seen beside the edge.
+std::pair<float, float> depthRangeAt(const cv::Mat& depth, cv::Point2f p) {
   const int x = cvRound(p.x), y = cvRound(p.y);
-  if (x < 1 || y < 1 || x >= depth.cols - 1 || y >= depth.rows - 1) return 0.0f;
-  float best = std::numeric_limits<float>::max();
+  if (x < 1 || y < 1 || x >= depth.cols - 1 || y >= depth.rows - 1) return {0.0f, 0.0f};
+  float near = std::numeric_limits<float>::max(), far = 0.0f;
   for (int dy = -1; dy <= 1; ++dy)
     for (int dx = -1; dx <= 1; ++dx) {
       const float z = depth.at<float>(y + dy, x + dx);
-      if (z > 0.0f && std::isfinite(z)) best = std::min(best, z);
+      if (z > 0.0f && std::isfinite(z)) near = std::min(near, z), far = std::max(far, z);
     }
-  return best < std::numeric_limits<float>::max() ? best : 0.0f;
+  return far > 0.0f ? std::pair{near, far} : std::pair{0.0f, 0.0f};
 }
 }  // namespace
 
 std::vector<char> liftPrevious(const cv::Mat& prev_depth, const std::vector<cv::Point2f>& prev, const cv::Mat& K,
-                               const cv::Mat& dist, std::vector<cv::Point3f>& X) {
+                               const cv::Mat& dist, std::vector<cv::Point3f>& X, std::vector<cv::Point3f>* X_far) {
   std::vector<cv::Point2f> und = prev;  // undistorted pixels, all at once
   if (!dist.empty() && !prev.empty()) cv::undistortPoints(prev, und, K, dist, cv::noArray(), K);
   const cv::Matx33d Km(K);
   std::vector<char> lifted(prev.size(), 0);
   X.assign(prev.size(), cv::Point3f());
-  for (std::size_t k = 0; k < prev.size(); ++k) {
-    const float z = nearestDepthAt(prev_depth, prev[k]);
-    if (z <= 0.0f) continue;
-    X[k] = cv::Point3f(static_cast<float>((und[k].x - Km(0, 2)) * z / Km(0, 0)),
+  if (X_far) X_far->assign(prev.size(), cv::Point3f());
+  auto at = [&](std::size_t k, float z) {
+    return cv::Point3f(static_cast<float>((und[k].x - Km(0, 2)) * z / Km(0, 0)),
                        static_cast<float>((und[k].y - Km(1, 2)) * z / Km(1, 1)), z);
+  };
+  for (std::size_t k = 0; k < prev.size(); ++k) {
+    const auto [near, far] = depthRangeAt(prev_depth, prev[k]);
+    if (near <= 0.0f) continue;
+    X[k] = at(k, near);
     lifted[k] = 1;
+    if (X_far && far > kDepthEdgeRatio * near) {
+      (*X_far)[k] = at(k, far);
+      lifted[k] = 2;
+    }
   }
   return lifted;
 }
@@ -237,19 +260,24 @@ ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& pr
   std::vector<cv::Point2f> prev;
   for (std::size_t i = 0; i < kps.size(); ++i)
     if ((keep[i] || earlier(i)) && tracks.valid[i]) tracked.push_back(i), prev.push_back(tracks.prev[i]);
-  std::vector<cv::Point3f> lifted_X;
-  const std::vector<char> lifted = liftPrevious(prev_depth, prev, K, dist, lifted_X);
+  std::vector<cv::Point3f> lifted_X, lifted_far;
+  const std::vector<char> lifted =
+      liftPrevious(prev_depth, prev, K, dist, lifted_X, s.depth_edge_both_sides ? &lifted_far : nullptr);
   std::vector<std::size_t> idx;
-  std::vector<cv::Point3f> X, model_X;
+  // X_alt: a keypoint on a depth edge is judged at both depths there (a static corner beside the edge belongs to
+  // the farther surface, a silhouette corner to the nearer one); elsewhere the same point twice.
+  std::vector<cv::Point3f> X, X_alt, model_X;
   std::vector<cv::Point2f> x, model_x;
   for (std::size_t k = 0; k < tracked.size(); ++k) {
     if (!lifted[k]) continue;
     const std::size_t i = tracked[k];
     idx.push_back(i);
     X.push_back(lifted_X[k]);
+    X_alt.push_back(lifted[k] == 2 ? lifted_far[k] : lifted_X[k]);
     x.push_back(kps[i].pt);
-    const bool was_dynamic = !prev_mask.empty() && prev_mask.at<uint8_t>(cvRound(prev[k].y), cvRound(prev[k].x)) != 0;
-    if (!was_dynamic && keep[i]) model_X.push_back(lifted_X[k]), model_x.push_back(kps[i].pt);
+    const bool was_dynamic = !prev_mask.empty() && inMask(prev_mask, prev[k]);
+    // The motion is estimated from points of known depth only.
+    if (!was_dynamic && keep[i] && lifted[k] == 1) model_X.push_back(lifted_X[k]), model_x.push_back(kps[i].pt);
   }
   r.matches = static_cast<int>(model_X.size());
   if (r.matches < std::max(s.min_flow_matches, 6)) return r;
@@ -298,12 +326,14 @@ ReprojectionResult reprojectionCheck(const FlowTracks& tracks, const cv::Mat& pr
     }
     cv::solvePnPRefineLM(in_X, in_x, K, dist, rvec, tvec);
   }
-  std::vector<cv::Point2f> projected;
+  std::vector<cv::Point2f> projected, projected_alt;
   cv::projectPoints(X, rvec, tvec, K, dist, projected);
+  cv::projectPoints(X_alt, rvec, tvec, K, dist, projected_alt);
   std::vector<char> flagged(X.size(), 0);
   int n_judged = 0, n_flagged = 0;  // among the keypoints still kept
   for (std::size_t k = 0; k < X.size(); ++k) {
-    flagged[k] = cv::norm(projected[k] - x[k]) > s.reprojection_threshold_px;
+    flagged[k] = cv::norm(projected[k] - x[k]) > s.reprojection_threshold_px &&
+                 cv::norm(projected_alt[k] - x[k]) > s.reprojection_threshold_px;
     if (keep[idx[k]]) ++n_judged, n_flagged += flagged[k];
   }
   // A motion that would remove most of the frame is more likely wrong than the world, unless the camera's own
@@ -386,6 +416,44 @@ std::vector<Detection> movingRegions(const ReprojectionResult& result, const Dyn
     out.push_back(d);
   }
   return out;
+}
+
+std::vector<char> regionsMovingWithCamera(const std::vector<Detection>& regions, const FlowTracks& flow,
+                                          const cv::Mat& prev_depth, const cv::Mat& K, const cv::Mat& dist,
+                                          const std::vector<cv::KeyPoint>& kps, const ReprojectionResult& camera,
+                                          const DynamicSettings& s, std::vector<char>& consistent) {
+  std::vector<char> with_camera(regions.size(), 0);
+  consistent.assign(kps.size(), 0);
+  if (!camera.checked || flow.empty() || prev_depth.empty() || s.region_release_share <= 0) return with_camera;
+  std::vector<std::size_t> tracked;
+  std::vector<cv::Point2f> prev;
+  for (std::size_t i = 0; i < kps.size(); ++i)
+    if (flow.valid[i]) tracked.push_back(i), prev.push_back(flow.prev[i]);
+  std::vector<cv::Point3f> X, X_far;
+  const std::vector<char> lifted = liftPrevious(prev_depth, prev, K, dist, X, s.depth_edge_both_sides ? &X_far : nullptr);
+  if (X_far.empty()) X_far = X;  // judged at both depths of a depth edge, elsewhere at its one depth twice
+  for (std::size_t k = 0; k < tracked.size(); ++k)
+    if (lifted[k] == 1) X_far[k] = X[k];
+  if (tracked.empty()) return with_camera;
+  std::vector<cv::Point2f> near, far;
+  const cv::Mat rvec(camera.motion.rvec), tvec(camera.motion.tvec);
+  cv::projectPoints(X, rvec, tvec, K, dist, near);
+  cv::projectPoints(X_far, rvec, tvec, K, dist, far);
+  std::vector<int> judged(regions.size(), 0), off(regions.size(), 0);
+  for (std::size_t k = 0; k < tracked.size(); ++k) {
+    if (!lifted[k]) continue;
+    const std::size_t i = tracked[k];
+    const cv::Point2f x = kps[i].pt;
+    const bool on_motion = cv::norm(near[k] - x) <= s.reprojection_threshold_px ||
+                           cv::norm(far[k] - x) <= s.reprojection_threshold_px;
+    consistent[i] = on_motion;
+    for (std::size_t r = 0; r < regions.size(); ++r)
+      if (regions[r].box.contains(x)) ++judged[r], off[r] += !on_motion;
+  }
+  for (std::size_t r = 0; r < regions.size(); ++r)
+    with_camera[r] = judged[r] >= std::max(1, s.moving_region_min_points) &&
+                     off[r] <= s.region_release_share * judged[r];
+  return with_camera;
 }
 
 }  // namespace ilslam

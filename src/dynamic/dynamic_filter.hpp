@@ -35,6 +35,9 @@ struct DynamicSettings {
   int reextract_below = 500;
   bool epipolar = true;
   double epipolar_threshold_px = 1.0;        // DS-SLAM's threshold, as the paper
+  // ... raised to this many robust standard deviations of the static points' own distances (0: fixed, as the
+  // paper): blur and noise spread static points beyond 1 px on some cameras and scenes.
+  double epipolar_noise_factor = 3.0;
   int min_flow_matches = 20;                 // fewer static matches: no epipolar check for the frame
   double min_motion_px = 0.5;                // median flow below this: the camera barely moved
   double still_flow_threshold_px = 2.0;      // ... then points moving more than this are dynamic
@@ -45,6 +48,9 @@ struct DynamicSettings {
   // distance it sees motion along the epipolar lines too (a person walking the way the camera moves).
   bool reprojection = true;
   double reprojection_threshold_px = 2.0;
+  // A keypoint on a depth edge (its 3 x 3 depths differ by more than 5 %) is removed only when neither the nearer
+  // nor the farther depth there explains its motion, and does not estimate the motion (false: nearer depth only).
+  bool depth_edge_both_sides = true;
   // With a predicted motion (the last frame-to-frame motion of the camera): keypoints within prior_gate_px of it
   // refine it; taken when at least prior_min_share of the keypoints agree, else RANSAC on all (gate 0: no prior).
   double prior_gate_px = 8.0;
@@ -61,6 +67,9 @@ struct DynamicSettings {
   double moving_region_min_conditioning = 0.2;
   double moving_region_link_px = 60.0;  // keypoints closer than this, with similar motion, are linked
   double moving_region_margin_px = 8.0;
+  // A held moving region is released when at most this share of its keypoints are off the camera's motion in a
+  // later frame (0: never released, held for hold_frames).
+  double region_release_share = 0.3;
 };
 
 // Class name of the regions found by the geometric checks (DynamicSettings::moving_region_min_points).
@@ -94,6 +103,7 @@ struct EpipolarResult {
   EpipolarOutcome outcome = EpipolarOutcome::NoPreviousFrame;
   int matches = 0;  // static flow matches used for the model
   int removed = 0;
+  double threshold_px = 0;  // the distance beyond which keypoints were removed (after the noise adaptation)
   // The model the check used (Checked: F with x_cur^T F x_prev = 0; Degenerate: H with x_cur ~ H x_prev), for
   // checking line samples with the same geometry.
   cv::Matx33d F = cv::Matx33d::zeros(), H = cv::Matx33d::zeros();
@@ -135,10 +145,14 @@ struct ReprojectionResult {
   std::vector<cv::Point2f> removed_points, removed_motion;
 };
 
+// A 3 x 3 neighbourhood whose farthest depth exceeds the nearest by this factor straddles a depth edge.
+inline constexpr float kDepthEdgeRatio = 1.05f;
 // Previous-frame pixels (raw) lifted to 3D with the nearest measured depth of their 3 x 3 neighbourhood
 // (`prev_depth`, CV_32F metres; K and dist as below); lifted[k] = 0 where nothing is measured (X[k] undefined).
+// With X_far, a pixel on a depth edge (kDepthEdgeRatio) also gets the farthest depth there, and lifted[k] = 2.
 std::vector<char> liftPrevious(const cv::Mat& prev_depth, const std::vector<cv::Point2f>& prev, const cv::Mat& K,
-                               const cv::Mat& dist, std::vector<cv::Point3f>& X);
+                               const cv::Mat& dist, std::vector<cv::Point3f>& X,
+                               std::vector<cv::Point3f>* X_far = nullptr);
 
 // Step 2b on the keypoints still kept: `prev_depth` (CV_32F metres, 0 = none) of the previous frame; K (3x3) and
 // dist (empty, or OpenCV's distortion coefficients) of the camera, keypoints and flow in raw image pixels; `prior`
@@ -151,6 +165,16 @@ ReprojectionResult reprojectionCheck(const FlowTracks& flow, const cv::Mat& prev
                                      std::vector<char>& keep, const DynamicSettings& settings,
                                      const std::optional<RigidMotion>& prior = std::nullopt,
                                      const std::vector<char>& removed_before = {});
+
+// Whether each region's keypoints move with the camera, by the motion of a checked reprojection result: at least
+// `moving_region_min_points` of its keypoints judged (flow and depth, as in the check) and at most
+// `region_release_share` of them off the motion. consistent[i] (one per keypoint): judged and on the motion.
+// A held "moving" region that moves with the camera was a false one (blur or noise made static keypoints look
+// alike off the motion once): it is released and its keypoints come back.
+std::vector<char> regionsMovingWithCamera(const std::vector<Detection>& regions, const FlowTracks& flow,
+                                          const cv::Mat& prev_depth, const cv::Mat& K, const cv::Mat& dist,
+                                          const std::vector<cv::KeyPoint>& keypoints, const ReprojectionResult& camera,
+                                          const DynamicSettings& settings, std::vector<char>& consistent);
 
 // Ratio of the smaller to the larger eigenvalue of the gradient structure tensor of `gray` (CV_8U) over the
 // (2 half + 1)^2 window around p, the window of the optical flow: near 0 on a straight edge, where Lucas-Kanade

@@ -5,6 +5,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 namespace ilslam {
 
 Letterbox letterbox(const cv::Mat& bgr, int size, cv::Mat& blob) {
@@ -71,26 +73,74 @@ std::unique_ptr<InferenceBackend> makeInferenceBackend(const std::string& backen
   throw std::runtime_error("unknown detector backend '" + backend + "' (expected auto, opencv or onnxruntime)");
 }
 
+namespace {
+
+std::string shapeOf(const cv::Mat& m) {
+  std::string s;
+  for (int d = 0; d < m.dims; ++d) {
+    if (d) s += 'x';
+    s += std::to_string(m.size[d]);
+  }
+  return s.empty() ? "empty" : s;
+}
+
+}  // namespace
+
 YoloV8Detector::YoloV8Detector(const YoloSettings& s) : settings_(s) {
+  // Checked here because the libraries' own reports (an NMS assertion, ONNX Runtime's shape text) name no setting.
+  const std::string model = s.model.string();
+  if (!(s.confidence >= 0.f && s.confidence <= 1.f))
+    throw std::invalid_argument(fmt::format("detector confidence must be in [0, 1], got {}", s.confidence));
+  if (!(s.nms_iou >= 0.f && s.nms_iou <= 1.f))
+    throw std::invalid_argument(fmt::format("detector nms_iou must be in [0, 1], got {}", s.nms_iou));
+  if (s.threads < 1 || s.threads > 256)
+    throw std::invalid_argument(fmt::format("detector threads must be in 1..256, got {}", s.threads));
+  if (s.input_size != 0 && (s.input_size < 32 || s.input_size > 4096 || s.input_size % 32 != 0))
+    throw std::invalid_argument(fmt::format(
+        "detector input_size must be 0 (from the file name) or a multiple of 32 (YOLOv8's stride) in 32..4096, got {}",
+        s.input_size));
   backend_ = makeInferenceBackend(s.backend, s.model, s.threads);
   input_size_ = s.input_size;
   const std::string name = s.model.filename().string();
   if (input_size_ == 0) input_size_ = name.find("320") != std::string::npos ? 320 : 640;
   segmentation_ = name.find("seg") != std::string::npos;
+  // One inference on a grey image: a model that is not a YOLOv8 of this input size fails now, with the model's
+  // name, instead of in the middle of a run (and the first, slow inference is not counted in the run's timing).
+  try {
+    detect(cv::Mat(input_size_, input_size_, CV_8UC3, cv::Scalar(114, 114, 114)));
+  } catch (const std::exception& e) {
+    throw std::runtime_error(fmt::format("{}: the model does not run as a YOLOv8 detector at input size {}: {}", model,
+                                         input_size_, e.what()));
+  }
 }
 
 std::vector<Detection> YoloV8Detector::detect(const cv::Mat& bgr) {
   if (bgr.empty()) return {};
   cv::Mat blob;
   const Letterbox lb = letterbox(bgr, input_size_, blob);
-  std::vector<cv::Mat> outs = backend_->run(blob);
+  std::vector<cv::Mat> outs;
+  try {
+    outs = backend_->run(blob);
+  } catch (const cv::Exception& e) {  // OpenCV DNN's message is a multi-line assertion dump: keep its reason
+    throw std::runtime_error(settings_.model.string() + ": inference failed (" + e.err + ")");
+  }
   // Find the detection head (1 x C x N) and, for segmentation, the prototypes (1 x 32 x P x P).
   cv::Mat head, protos;
   for (auto& o : outs) (o.dims == 3 ? head : protos) = o;
-  if (head.empty()) throw std::runtime_error(settings_.model.string() + ": unexpected model outputs");
+  if (head.empty() || head.type() != CV_32F)
+    throw std::runtime_error(settings_.model.string() + ": unexpected model outputs (no 3-dimensional float head)");
   const int channels = head.size[1], n = head.size[2];
-  const int mask_dims = !protos.empty() ? protos.size[1] : 0;
+  const int mask_dims = !protos.empty() && protos.dims == 4 ? protos.size[1] : 0;
   const int num_classes = channels - 4 - mask_dims;
+  // YOLOv8's head is 1 x (4 + classes [+ 32 mask coefficients]) x candidates, candidates outnumbering values; other
+  // families (YOLOv5, YOLOX: candidates x values) would be read as thousands of classes, past the class names.
+  const int known_classes = static_cast<int>(cocoClassNames().size());
+  if (head.size[0] != 1 || num_classes < 1 || num_classes > known_classes || n < channels ||
+      (!protos.empty() && (protos.dims != 4 || protos.size[2] != protos.size[3])))
+    throw std::runtime_error(fmt::format(
+        "{}: output {} is not a YOLOv8 head (expected 1 x (4 + classes [+ 32]) x candidates with 1..{} COCO classes; "
+        "YOLOv5/YOLOX layouts are not supported)",
+        settings_.model.string(), shapeOf(head), known_classes));
   cv::Mat rows(channels, n, CV_32F, head.ptr<float>());  // one column per candidate
 
   std::vector<cv::Rect2d> boxes;

@@ -6,6 +6,8 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 namespace ilslam {
 namespace {
@@ -143,6 +145,15 @@ int descriptorDistance(const uint8_t* a, const uint8_t* b) {
 }
 
 OrbExtractor::OrbExtractor(const OrbSettings& s) : settings_(s) {
+  // OpenCV's assertions (resize to 0 pixels, FAST thresholds) would otherwise be the only report of bad settings.
+  auto fail = [](const std::string& what) { throw std::invalid_argument("orb: " + what); };
+  if (s.features < 1 || s.features > 1000000) fail("features must be in 1..1000000, got " + std::to_string(s.features));
+  if (!(s.scale_factor > 1.0 && s.scale_factor <= 4.0))
+    fail("scale_factor must be a number in (1, 4], got " + std::to_string(s.scale_factor));
+  if (s.levels < 1 || s.levels > 32) fail("levels must be in 1..32, got " + std::to_string(s.levels));
+  if (s.fast_threshold < 1 || s.fast_threshold > 255 || s.fast_min_threshold < 1 || s.fast_min_threshold > 255)
+    fail("fast_threshold and fast_min_threshold must be in 1..255, got " + std::to_string(s.fast_threshold) + " and " +
+         std::to_string(s.fast_min_threshold));
   scales_.resize(s.levels);
   sigma2_.resize(s.levels);
   inv_sigma2_.resize(s.levels);
@@ -180,6 +191,10 @@ void OrbExtractor::extract(const cv::Mat& gray, std::vector<cv::KeyPoint>& keypo
   std::vector<cv::Mat> pyramid(settings_.levels);
   std::vector<std::vector<cv::KeyPoint>> per_level(settings_.levels);
   for (int l = 0; l < settings_.levels; ++l) {
+    const cv::Size level_size(static_cast<int>(std::round(gray.cols / scales_[l])),
+                              static_cast<int>(std::round(gray.rows / scales_[l])));
+    // Levels smaller than the border FAST and the descriptor need have no keypoints (and cannot be resized to 0).
+    if (level_size.width < 2 * kEdge || level_size.height < 2 * kEdge) break;
     if (l == 0) pyramid[0] = gray;
     else
       cv::resize(pyramid[l - 1], pyramid[l],

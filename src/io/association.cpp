@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <queue>
 #include <tuple>
 #include <unordered_map>
 
@@ -15,40 +16,59 @@ namespace ilslam {
 std::vector<std::pair<std::size_t, std::size_t>> associateStamps(const std::vector<double>& first,
                                                                  const std::vector<double>& second,
                                                                  const AssociationOptions& options) {
-  // Candidates are found through the sorted second list (a window search instead of associate.py's all-pairs
-  // loop); the greedy order is the same: (|dt|, a, b) ascending.
-  std::vector<std::size_t> order(second.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return second[x] < second[y]; });
-  std::vector<double> sorted(second.size());
-  for (std::size_t k = 0; k < order.size(); ++k) sorted[k] = second[order[k]] + options.offset;
+  // associate.py sorts all candidate pairs (|a - (b + offset)|, a, b) and takes them greedily, each stamp at most
+  // once: quadratic in time and memory for a large maximum difference. The same matching in O(n log n): put both
+  // lists on one time line; the best remaining pair is always two neighbours there (anything between them would
+  // be closer to one of the two; stamps are unique within a list). So only neighbouring pairs are candidates: take
+  // the best from a heap, unlink both stamps, and their outer neighbours become a new candidate.
+  struct Node {
+    double t;          // the stamp on the common time line (second list: b + offset)
+    std::size_t index;  // into first or second
+    bool second;
+  };
+  std::vector<Node> line;
+  line.reserve(first.size() + second.size());
+  for (std::size_t i = 0; i < first.size(); ++i) line.push_back({first[i], i, false});
+  for (std::size_t j = 0; j < second.size(); ++j) line.push_back({second[j] + options.offset, j, true});
+  std::sort(line.begin(), line.end(), [](const Node& x, const Node& y) {
+    return std::tie(x.t, x.second, x.index) < std::tie(y.t, y.second, y.index);
+  });
+  const std::size_t n = line.size(), none = n;
+  std::vector<std::size_t> prev(n), next(n);
+  for (std::size_t k = 0; k < n; ++k) prev[k] = k == 0 ? none : k - 1, next[k] = k + 1 < n ? k + 1 : none;
 
   struct Candidate {
     double diff;
-    std::size_t i, j;
+    std::size_t i, j;        // into first, second
+    std::size_t left, right;  // positions on the line
   };
-  std::vector<Candidate> candidates;
-  // The window is widened by a hair so that rounding in (b + offset) never drops a pair that the exact test keeps.
-  const double slack = options.max_difference * (1.0 + 1e-9) + 1e-9;
-  for (std::size_t i = 0; i < first.size(); ++i) {
-    const double a = first[i];
-    auto lo = std::lower_bound(sorted.begin(), sorted.end(), a - slack);
-    for (auto it = lo; it != sorted.end() && *it <= a + slack; ++it) {
-      const std::size_t j = order[static_cast<std::size_t>(it - sorted.begin())];
-      const double diff = std::abs(a - (second[j] + options.offset));
-      if (diff < options.max_difference) candidates.push_back({diff, i, j});
-    }
-  }
-  std::sort(candidates.begin(), candidates.end(), [&](const Candidate& x, const Candidate& y) {
-    return std::make_tuple(x.diff, first[x.i], second[x.j]) < std::make_tuple(y.diff, first[y.i], second[y.j]);
-  });
+  // The greedy order of associate.py: (|dt|, a, b) ascending; the heap's top is the smallest.
+  auto after = [&](const Candidate& x, const Candidate& y) {
+    return std::make_tuple(x.diff, first[x.i], second[x.j]) > std::make_tuple(y.diff, first[y.i], second[y.j]);
+  };
+  std::priority_queue<Candidate, std::vector<Candidate>, decltype(after)> heap(after);
+  auto consider = [&](std::size_t l, std::size_t r) {
+    if (l == none || r == none || line[l].second == line[r].second) return;
+    const std::size_t i = line[l].second ? line[r].index : line[l].index;
+    const std::size_t j = line[l].second ? line[l].index : line[r].index;
+    const double diff = std::abs(first[i] - (second[j] + options.offset));
+    if (diff < options.max_difference) heap.push({diff, i, j, l, r});
+  };
+  for (std::size_t k = 0; k + 1 < n; ++k) consider(k, k + 1);
 
-  std::vector<char> used_first(first.size(), 0), used_second(second.size(), 0);
+  std::vector<char> used(n, 0);
   std::vector<std::pair<std::size_t, std::size_t>> matches;
-  for (const auto& c : candidates) {
-    if (used_first[c.i] || used_second[c.j]) continue;
-    used_first[c.i] = used_second[c.j] = 1;
+  while (!heap.empty()) {
+    const Candidate c = heap.top();
+    heap.pop();
+    // Two unused stamps that were neighbours still are (unlinking never puts anything between them).
+    if (used[c.left] || used[c.right]) continue;
+    used[c.left] = used[c.right] = 1;
     matches.emplace_back(c.i, c.j);
+    const std::size_t l = prev[c.left], r = next[c.right];
+    if (l != none) next[l] = r;
+    if (r != none) prev[r] = l;
+    consider(l, r);
   }
   std::sort(matches.begin(), matches.end(), [&](const auto& x, const auto& y) {
     return std::make_pair(first[x.first], second[x.second]) < std::make_pair(first[y.first], second[y.second]);

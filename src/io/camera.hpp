@@ -16,6 +16,9 @@ struct PinholeCamera {
   double fx = 0, fy = 0, cx = 0, cy = 0;
   std::array<double, 5> distortion{0, 0, 0, 0, 0};  // k1 k2 p1 p2 k3
   double depth_factor = 5000.0;                     // depth PNG value per metre
+  // The colour frames' channel order as the input path gets them: false = BGR (what cv::imread gives), true = RGB
+  // (ORB-SLAM's Camera.RGB: 1), swapped to BGR before tracking.
+  bool rgb_order = false;
 
   bool distorted() const;
   cv::Mat cameraMatrix() const;       // 3x3 CV_64F

@@ -9,6 +9,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "io/atomic_file.hpp"
 #include "io/text_table.hpp"
 
 namespace ilslam {
@@ -72,27 +73,20 @@ Trajectory readTrajectory(const std::filesystem::path& file, Warnings* warnings)
 }
 
 void writeTrajectory(const std::filesystem::path& file, const Trajectory& trajectory, const std::string& comment) {
-  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error(locate(tmp, 0, "cannot open for writing"));
-    std::size_t start = 0;
-    while (start < comment.size()) {  // each line of the comment becomes a '#' line
-      const std::size_t end = std::min(comment.find('\n', start), comment.size());
-      out << "# " << comment.substr(start, end - start) << "\n";
-      start = end + 1;
-    }
-    out << "# timestamp tx ty tz qx qy qz qw\n";
-    for (const auto& p : trajectory) {
-      const Eigen::Quaterniond q = p.rotation.normalized();
-      out << fmt::format("{:.6f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f}\n", p.timestamp, p.translation.x(),
-                         p.translation.y(), p.translation.z(), q.x(), q.y(), q.z(), q.w());
-    }
-    out.flush();
-    if (!out) throw std::runtime_error(locate(tmp, 0, "write failed (disk full?)"));
+  std::string text;
+  std::size_t start = 0;
+  while (start < comment.size()) {  // each line of the comment becomes a '#' line
+    const std::size_t end = std::min(comment.find('\n', start), comment.size());
+    text += "# " + comment.substr(start, end - start) + "\n";
+    start = end + 1;
   }
-  std::filesystem::rename(tmp, file);
+  text += "# timestamp tx ty tz qx qy qz qw\n";
+  for (const auto& p : trajectory) {
+    const Eigen::Quaterniond q = p.rotation.normalized();
+    text += fmt::format("{:.6f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f}\n", p.timestamp, p.translation.x(),
+                        p.translation.y(), p.translation.z(), q.x(), q.y(), q.z(), q.w());
+  }
+  writeFileAtomically(file, text);
 }
 
 }  // namespace ilslam

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -48,6 +49,8 @@ std::vector<FrameRecord> readAssociationsFile(const fs::path& file, Warnings& wa
     r.depth_stamp = parseNumber(file, row.line, row.fields[2], "the depth time stamp");
     r.depth = row.fields[3];
     r.line = row.line;
+    if (!std::isfinite(r.rgb_stamp) || !std::isfinite(r.depth_stamp))
+      throw InputError(file, row.line, "time stamps must be finite numbers");
     if (!frames.empty() && r.rgb_stamp <= frames.back().rgb_stamp)
       warnings.add(file, row.line, "rgb time stamp is not after the previous line's; frames are used in time order");
     frames.push_back(std::move(r));
@@ -155,6 +158,10 @@ RgbdFrame TumDataset::load(std::size_t i) const {
     throw InputError(folder_ / r.depth, 0,
                      fmt::format("depth image is {}x{} but its rgb image {} is {}x{}", f.depth.cols, f.depth.rows,
                                  r.rgb.string(), f.rgb.cols, f.rgb.rows));
+  if (!options_.image_size.empty() && f.rgb.size() != options_.image_size)
+    throw InputError(folder_ / r.rgb, 0,
+                     fmt::format("image is {}x{} but the camera's images are {}x{}", f.rgb.cols, f.rgb.rows,
+                                 options_.image_size.width, options_.image_size.height));
   return f;
 }
 

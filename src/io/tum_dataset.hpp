@@ -17,6 +17,7 @@ struct DatasetOptions {
   std::filesystem::path associations;  // "t_rgb rgb/x.png t_depth depth/y.png" file; empty: associate lists
   AssociationOptions association;      // used when no associations file is given
   double depth_factor = 5000.0;        // depth PNG value per metre
+  cv::Size image_size;                 // the camera's; load() rejects other sizes (empty: any size)
 };
 
 // One associated rgb/depth pair of the index.
@@ -52,7 +53,8 @@ class TumDataset {
   std::optional<std::filesystem::path> groundTruth() const;
 
   // Loads frame i. Throws InputError naming the image for a missing, unreadable, empty or wrongly typed image
-  // (the RGB image must be 8-bit with 1, 3 or 4 channels; the depth image 16-bit single channel).
+  // (the RGB image must be 8-bit with 1, 3 or 4 channels; the depth image 16-bit single channel, of the RGB
+  // image's size; both of options.image_size when it is set).
   RgbdFrame load(std::size_t i) const;
 
  private:

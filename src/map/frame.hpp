@@ -8,6 +8,7 @@
 
 #include "aware/feature_quality.hpp"
 #include "feature/line_extractor.hpp"
+#include "loop/bow_vector.hpp"
 #include "map/camera_model.hpp"
 
 namespace ilslam {
@@ -60,12 +61,20 @@ class Frame {
   int excluded = 0;                          // keypoints dropped by the exclusion mask
   cv::Mat depth_image;                       // CV_32F metres, for checks against the map (shallow copy)
   cv::Mat dynamic_mask;                      // CV_8U, non-zero in dynamic regions (may be empty)
+  std::vector<cv::Vec3b> colours;            // BGR at each keypoint (empty: no colour image, e.g. synthetic frames)
+  // With keyframe_image_step > 0 a keyframe made from this frame keeps its colour, depth and dynamic mask at
+  // 1/step of the size, for the dense map export (colour_image: BGR, shallow copy).
+  cv::Mat colour_image;
+  int keyframe_image_step = 0;
   // The feature-aware decision travels with the frame: in Point-Line mode `lines` holds the static LSD segments.
   FeatureMode mode = FeatureMode::Point;
   double quality = 0;                        // Q of Eq. 1
   std::vector<LineFeature> lines;
   std::vector<std::shared_ptr<MapLine>> line_matches;  // per line, null where none
   std::vector<char> line_outlier;
+  // Bag of words and direct index (empty until a vocabulary computes them: for keyframes and relocalisation).
+  BowVector bow;
+  FeatureVector bow_features;
   void setLines(std::vector<LineFeature> l);
 
   std::size_t size() const { return keys.size(); }

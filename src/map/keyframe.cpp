@@ -1,13 +1,34 @@
 #include "map/keyframe.hpp"
 
 #include <algorithm>
+#include <opencv2/imgproc.hpp>
 
 namespace ilslam {
+
+namespace {
+// Nearest-neighbour depth (averaging across an object's edge would make points in mid-air), area-averaged colour,
+// and a mask pixel set where any pixel of its block is dynamic (a dense cloud must not keep bits of people).
+KeyFrame::Images keptImages(const Frame& f) {
+  KeyFrame::Images im;
+  if (f.keyframe_image_step <= 0 || f.colour_image.empty() || f.depth_image.empty()) return im;
+  im.step = f.keyframe_image_step;
+  const cv::Size size(f.colour_image.cols / im.step, f.colour_image.rows / im.step);
+  cv::resize(f.colour_image, im.bgr, size, 0, 0, cv::INTER_AREA);
+  cv::resize(f.depth_image, im.depth, size, 0, 0, cv::INTER_NEAREST);
+  if (!f.dynamic_mask.empty()) {
+    cv::Mat dilated;
+    cv::dilate(f.dynamic_mask, dilated, cv::Mat::ones(im.step, im.step, CV_8U));
+    cv::resize(dilated, im.mask, size, 0, 0, cv::INTER_NEAREST);
+  }
+  return im;
+}
+}  // namespace
 
 KeyFrame::KeyFrame(std::uint64_t id_, const Frame& f)
     : id(id_), frame_id(f.id), timestamp(f.timestamp), sensor(f.sensor), keys(f.keys),
       descriptors(f.descriptors.clone()), depth(f.depth), u_right(f.u_right), mode(f.mode), lines(f.lines),
-      T_cw_(f.T_cw), points_(f.keys.size()), map_lines_(f.lines.size()) {
+      colours(f.colours), images(keptImages(f)), bow(f.bow), bow_features(f.bow_features), T_cw_(f.T_cw),
+      points_(f.keys.size()), map_lines_(f.lines.size()) {
   grid_.build(keys, *sensor);
 }
 
@@ -241,6 +262,16 @@ void KeyFrame::setBad() {
 Eigen::Isometry3d KeyFrame::poseRelativeToParent() const {
   std::lock_guard<std::mutex> l(graph_mutex_);
   return T_cp_;
+}
+
+Eigen::Isometry3d resolvedPose(const KeyFrame* kf) {
+  Eigen::Isometry3d T_rel = Eigen::Isometry3d::Identity();
+  int guard = 0;
+  while (kf->isBad() && kf->parent() && guard++ < 10000) {
+    T_rel = T_rel * kf->poseRelativeToParent();
+    kf = kf->parent();
+  }
+  return T_rel * kf->pose();
 }
 
 }  // namespace ilslam

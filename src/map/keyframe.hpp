@@ -29,6 +29,18 @@ class KeyFrame {
   const std::vector<float> u_right;
   const FeatureMode mode;
   const std::vector<LineFeature> lines;  // empty unless the frame was in Point-Line mode
+  const std::vector<cv::Vec3b> colours;  // BGR per keypoint (may be empty)
+  // The frame's colour (CV_8UC3), depth (CV_32F metres) and dynamic mask (CV_8U, may be empty) at 1/step of the
+  // image size (step = 0: not kept), for the dense map export; a mask pixel is dynamic if any of its block was.
+  struct Images {
+    cv::Mat bgr, depth, mask;
+    int step = 0;
+  };
+  const Images images;
+  // The frame's bag of words and direct index, computed once before the keyframe is made (empty without a vocabulary).
+  const BowVector bow;
+  const FeatureVector bow_features;
+  cv::Vec3b colourAt(std::size_t index) const { return index < colours.size() ? colours[index] : cv::Vec3b(128, 128, 128); }
 
   Eigen::Isometry3d pose() const;  // T_cw
   Eigen::Isometry3d poseInverse() const;
@@ -90,5 +102,8 @@ class KeyFrame {
 };
 
 using KeyFramePtr = std::shared_ptr<KeyFrame>;
+
+// T_cw of a keyframe, also of a culled one: placed relative to its parent, recursively up to a live keyframe.
+Eigen::Isometry3d resolvedPose(const KeyFrame* kf);
 
 }  // namespace ilslam

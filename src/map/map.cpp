@@ -1,9 +1,14 @@
 #include "map/map.hpp"
 
+#include <stdexcept>
+#include <string>
+
 namespace ilslam {
 
 void Map::addKeyFrame(const KeyFramePtr& kf) {
   std::lock_guard<std::mutex> l(mutex_);
+  if (all_keyframes_.count(kf->id))  // one owner of the insertion (local mapping): a second one is a logic error
+    throw std::logic_error("Map::addKeyFrame: keyframe " + std::to_string(kf->id) + " is already in the map");
   keyframes_[kf->id] = kf;
   all_keyframes_[kf->id] = kf;
 }

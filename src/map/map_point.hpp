@@ -27,6 +27,10 @@ class MapPoint {
 
   Eigen::Vector3d position() const;
   void setPosition(const Eigen::Vector3d& p);
+  // BGR of the image at the keypoint the point was created from (for map export and the report); set once, before
+  // the point is shared with the map.
+  cv::Vec3b colour() const { return colour_; }
+  void setColour(const cv::Vec3b& bgr) { colour_ = bgr; }
 
   // Observations: keyframe -> keypoint index. KeyFrames stay alive as long as the Map (see Map).
   void addObservation(KeyFrame* kf, std::size_t index);
@@ -52,6 +56,8 @@ class MapPoint {
   // sensor measured there): such points belong to the object and are culled.
   void increaseDynamic();
   int dynamicCount() const;
+  // Seen on a moving object's surface at least 3 times and more often than matched: the point belongs to the object.
+  static bool onMovingObject(const MapPoint& p) { return p.dynamicCount() >= 3 && p.dynamicCount() > p.foundCount(); }
   int foundCount() const;
 
   bool isBad() const;
@@ -70,6 +76,7 @@ class MapPoint {
   double min_distance_ = 0, max_distance_ = 0;
   int visible_ = 1, found_ = 1, dynamic_ = 0;
   bool bad_ = false;
+  cv::Vec3b colour_{128, 128, 128};
   std::shared_ptr<MapPoint> replaced_by_;
   KeyFrame* reference_;
 };

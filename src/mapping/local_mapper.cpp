@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "loop/keyframe_database.hpp"
 #include "match/line_matcher.hpp"
 #include "match/matcher.hpp"
 #include "optimize/bundle_adjustment.hpp"
@@ -22,9 +23,39 @@ void LocalMapper::insertKeyFrame(const KeyFramePtr& kf) {
     std::lock_guard<std::mutex> l(queue_mutex_);
     queue_.push_back(kf);
     idle_ = false;
+    // Under the queue lock: the thread resets the flag when it takes a keyframe, under the same lock, so an abort
+    // meant for the running BA never reaches the BA of this keyframe.
+    abort_ba_ = true;
   }
-  abort_ba_ = true;
   cv_.notify_one();
+}
+
+void LocalMapper::requestCull(const MapPointPtr& p) {
+  std::lock_guard<std::mutex> l(queue_mutex_);
+  cull_requests_.push_back(p);
+}
+
+void LocalMapper::waitUntilQueuedAtMost(std::size_t n) {
+  if (!thread_.joinable()) return;
+  std::unique_lock<std::mutex> l(queue_mutex_);
+  queue_drained_.wait(l, [&] { return queue_.size() <= n || stop_; });
+}
+
+void LocalMapper::cullRequestedPoints() {
+  std::vector<MapPointPtr> requests;
+  {
+    std::lock_guard<std::mutex> l(queue_mutex_);
+    requests.swap(cull_requests_);
+  }
+  std::size_t culled = 0;
+  for (const auto& p : requests) {
+    if (p->isBad()) continue;
+    p->setBad();
+    map_.eraseMapPoint(p);
+    ++culled;
+  }
+  std::lock_guard<std::mutex> l(stats_mutex_);
+  stats_.points_culled_dynamic += culled;
 }
 
 std::size_t LocalMapper::queued() const {
@@ -45,8 +76,8 @@ void LocalMapper::processQueued() {
       if (queue_.empty()) break;
       kf = queue_.front();
       queue_.pop_front();
+      abort_ba_ = false;
     }
-    abort_ba_ = false;
     process(kf);
   }
   idle_ = true;
@@ -66,6 +97,7 @@ void LocalMapper::run() {
       queue_.pop_front();
       abort_ba_ = false;
     }
+    queue_drained_.notify_all();
     process(kf);
     std::lock_guard<std::mutex> l(queue_mutex_);
     if (queue_.empty()) idle_ = true;
@@ -79,6 +111,7 @@ void LocalMapper::shutdown() {
       stop_ = true;
     }
     cv_.notify_all();
+    queue_drained_.notify_all();
     thread_.join();
   } else {
     processQueued();
@@ -101,7 +134,8 @@ void LocalMapper::process(const KeyFramePtr& kf) {
     }
   }
   kf->updateConnections();
-  map_.addKeyFrame(kf);
+  map_.addKeyFrame(kf);  // the one place a keyframe enters the map
+  if (keyframe_database_) keyframe_database_->add(kf);
   if (!kf->lines.empty()) {
     ++line_keyframes_;
     const auto lines = kf->mapLines();
@@ -116,6 +150,7 @@ void LocalMapper::process(const KeyFramePtr& kf) {
     stats_.lines_created += created;
   }
 
+  cullRequestedPoints();
   cullRecentPoints(kf);
   if (!kf->lines.empty()) cullRecentLines(kf);
   createNewPoints(kf);
@@ -265,6 +300,7 @@ void LocalMapper::createNewPoints(const KeyFramePtr& kf) {
       const double ratio_dist = d2 / d1, ratio_octave = s.scales[k1.octave] / s.scales[k2.octave];
       if (ratio_dist * 1.8 < ratio_octave || ratio_dist > ratio_octave * 1.8) continue;
       auto p = std::make_shared<MapPoint>(map_.nextMapPointId(), x, kf.get());
+      p->setColour(kf->colourAt(i));
       p->addObservation(kf.get(), i);
       p->addObservation(nb, j);
       kf->addMapPoint(p, i);
@@ -331,9 +367,12 @@ void LocalMapper::cullKeyFrames(const KeyFramePtr& kf) {
       if (others >= 3) ++redundant;
     }
     if (total > 0 && redundant > settings_.redundancy * total) {
+      // Culling rewires the spanning tree and the covisibility graph that tracking walks.
+      std::lock_guard<std::mutex> map_lock(map_.updateMutex());
       k->setBad();
       if (k->isBad()) {
         if (auto ptr = map_.find(k)) map_.eraseKeyFrame(ptr);
+        if (keyframe_database_) keyframe_database_->erase(k);
         ++culled;
       }
     }

@@ -27,8 +27,11 @@ struct MappingSettings {
 struct MappingStats {
   std::size_t keyframes_processed = 0, points_created = 0, points_culled = 0, points_fused = 0;
   std::size_t keyframes_culled = 0, ba_runs = 0, ba_aborted = 0;
+  std::size_t points_culled_dynamic = 0;  // points tracking saw on moving objects (MapPoint::onMovingObject)
   std::size_t lines_created = 0, lines_culled = 0, line_matches_added = 0;
 };
+
+class KeyFrameDatabase;
 
 class LocalMapper {
  public:
@@ -38,6 +41,14 @@ class LocalMapper {
   LocalMapper& operator=(const LocalMapper&) = delete;
 
   void insertKeyFrame(const KeyFramePtr& kf);  // also asks a running BA to stop
+  // Keyframes join this database as they enter the map and leave it when culled (it must outlive the mapper).
+  void setKeyFrameDatabase(KeyFrameDatabase* database) { keyframe_database_ = database; }
+  // Tracking found the point on a moving object; it is culled with the next keyframe (tracking writes no map
+  // structure, it ignores such points meanwhile).
+  void requestCull(const MapPointPtr& p);
+  // Back-pressure: blocks the caller until at most n keyframes wait (threaded mode), so that a slow machine drops
+  // no mapping work that a fast one does.
+  void waitUntilQueuedAtMost(std::size_t n);
   bool idle() const { return idle_.load(); }
   std::size_t queued() const;
   void processQueued();  // deterministic mode: do all queued work now, on the caller's thread
@@ -51,6 +62,7 @@ class LocalMapper {
   void run();
   void process(const KeyFramePtr& kf);
   void cullRecentPoints(const KeyFramePtr& kf);
+  void cullRequestedPoints();
   void createNewPoints(const KeyFramePtr& kf);
   void fuseWithNeighbours(const KeyFramePtr& kf);
   void cullKeyFrames(const KeyFramePtr& kf);
@@ -61,10 +73,13 @@ class LocalMapper {
   void cullRecentLines(const KeyFramePtr& kf);
 
   Map& map_;
+  KeyFrameDatabase* keyframe_database_ = nullptr;
   MappingSettings settings_;
   mutable std::mutex queue_mutex_;
   std::condition_variable cv_;
   std::deque<KeyFramePtr> queue_;
+  std::condition_variable queue_drained_;
+  std::vector<MapPointPtr> cull_requests_;  // guarded by queue_mutex_
   std::list<MapPointPtr> recent_points_;
   std::list<std::pair<MapLinePtr, std::size_t>> recent_lines_;  // with the count of line keyframes at creation
   std::size_t line_keyframes_ = 0;

@@ -32,10 +32,6 @@ bool projectInFrustum(const MapPoint& p, const Eigen::Isometry3d& T_cw, const Se
   return true;
 }
 
-namespace {
-
-// ORB-SLAM's rotation consistency check: matches between two views of a rigid scene rotate their keypoints by
-// about the same angle; only the three most common angle-difference bins (of 30) are kept.
 void keepConsistentRotations(std::vector<std::pair<std::size_t, float>>& matched, std::vector<MapPointPtr>& points) {
   constexpr int kBins = 30;
   std::vector<std::vector<std::size_t>> bins(kBins);
@@ -57,8 +53,6 @@ void keepConsistentRotations(std::vector<std::pair<std::size_t, float>>& matched
     for (std::size_t idx : bins[order[k]]) points[idx] = nullptr;
   }
 }
-
-}  // namespace
 
 int matchByProjection(Frame& cur, const Frame& last, double th) {
   const SensorModel& s = *cur.sensor;

@@ -37,4 +37,9 @@ std::vector<std::pair<std::size_t, std::size_t>> matchForTriangulation(const Key
 // point keeps whichever has more observations. Returns the number of fused points.
 int fuse(KeyFrame& kf, const std::vector<MapPointPtr>& points, double th);
 
+// ORB-SLAM's rotation consistency check: matches between two views of a rigid scene rotate their keypoints by
+// about the same angle; of `matched` (frame keypoint, angle difference in degrees) only those in the three most
+// common of 30 angle bins keep their point in `points` (the 2nd and 3rd bins only with a tenth of the first's).
+void keepConsistentRotations(std::vector<std::pair<std::size_t, float>>& matched, std::vector<MapPointPtr>& points);
+
 }  // namespace ilslam

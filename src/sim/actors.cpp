@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "sim/photo_people.hpp"
 #include "sim/random.hpp"
 
 namespace ilslam::sim {
@@ -12,6 +13,9 @@ namespace ilslam::sim {
 using V3 = Eigen::Vector3d;
 
 WalkPath::WalkPath(const StageArea& a, double duration, double start_time, bool start_left, std::uint64_t seed) {
+  // A non-finite time would give no legs (NaN) or never end (inf); every query below needs at least one leg.
+  if (!std::isfinite(duration) || !std::isfinite(start_time) || duration < 0)
+    throw std::invalid_argument("walk path: duration and start time must be finite");
   Rng rng(seed);
   // Walkers start just outside the stage on one side and cross to the other, again and again: each crossing ends
   // at a random depth; some come close to the camera (large image coverage), some pause or stop halfway and turn.
@@ -42,7 +46,12 @@ WalkPath::WalkPath(const StageArea& a, double duration, double start_time, bool 
     }
     go_right = p.x() < 0.5 * (a.x_min + a.x_max);
   }
+  measureDistances();
+}
+
+void WalkPath::measureDistances() {
   double d = 0;
+  distance_at_leg_.clear();
   for (const auto& l : legs_) {
     distance_at_leg_.push_back(d);
     d += (l.to - l.from).norm();
@@ -164,6 +173,12 @@ class ArticulatedPerson : public Actor {
     buildBody(root, yaw, p, out);
   }
 
+  V3 displacement(double t, double dt) const override {
+    if (seated_) return V3::Zero();
+    const Eigen::Vector2d d = path_->position(t + dt) - path_->position(t);
+    return V3(d.x(), d.y(), 0);
+  }
+
  private:
   void buildBody(const V3& root, double yaw, const BodyPose& p, std::vector<Quad>& out) const {
     const double s = scale_;
@@ -249,6 +264,11 @@ class BillboardPerson : public Actor {
     out.push_back({base - 0.5 * width_ * right, width_ * right, V3(0, 0, height_), texture_, id_});
   }
 
+  V3 displacement(double t, double dt) const override {
+    const Eigen::Vector2d d = path_->position(t + dt) - path_->position(t);
+    return V3(d.x(), d.y(), 0);
+  }
+
  private:
   std::shared_ptr<WalkPath> path_;
   TexturePtr texture_;
@@ -262,8 +282,12 @@ std::vector<std::unique_ptr<Actor>> makeActors(const Scene& scene, const ActorOp
                                                const std::vector<PersonCutout>& cutouts, int* used_billboards) {
   if (o.behaviour != "walking" && o.behaviour != "sitting" && o.behaviour != "none")
     throw std::invalid_argument("unknown actor behaviour '" + o.behaviour + "' (expected walking, sitting or none)");
-  if (o.kind != "articulated" && o.kind != "billboard" && o.kind != "mixed")
-    throw std::invalid_argument("unknown actor kind '" + o.kind + "' (expected articulated, billboard or mixed)");
+  if (o.kind != "articulated" && o.kind != "billboard" && o.kind != "mixed" && o.kind != "photo")
+    throw std::invalid_argument("unknown actor kind '" + o.kind +
+                                "' (expected articulated, billboard, mixed or photo)");
+  WalkStyle walk = o.walk;
+  walk.camera_xy = scene.camera_position.head<2>();
+  walk.camera_dir = (scene.look_at - scene.camera_position).head<2>().normalized();
   if (o.count < 0 || o.count > 8) throw std::invalid_argument("actor count must be between 0 and 8");
   std::vector<std::unique_ptr<Actor>> actors;
   int billboards = 0;
@@ -279,9 +303,17 @@ std::vector<std::unique_ptr<Actor>> makeActors(const Scene& scene, const ActorOp
       actors.push_back(std::make_unique<ArticulatedPerson>(id, s, nullptr, &seat));
       continue;
     }
-    auto path = std::make_shared<WalkPath>(scene.walk_area, duration, start_time, k % 2 == 0, s);
+    auto path = walk.realistic
+                    ? std::make_shared<WalkPath>(WalkPath::realistic(scene.walk_area, walk, duration, start_time, k, s))
+                    : std::make_shared<WalkPath>(scene.walk_area, duration, start_time, k % 2 == 0, s);
     const bool billboard = !cutouts.empty() && (o.kind == "billboard" || (o.kind == "mixed" && k % 2 == 1));
-    if (billboard) {
+    if (!cutouts.empty() && o.kind == "photo") {
+      // Each walker a different photo (and, with variety, a different variant of it).
+      const std::size_t pick = (k + static_cast<std::size_t>(uniform01(hash3(seed, 0x9C07, 0)) * cutouts.size())) %
+                               cutouts.size();
+      actors.push_back(makePhotoPerson(id, cutouts[pick], path, s, o.photo));
+      ++billboards;
+    } else if (billboard) {
       actors.push_back(std::make_unique<BillboardPerson>(id, cutouts[k % cutouts.size()], path, s));
       ++billboards;
     } else {

@@ -12,6 +12,8 @@
 
 namespace ilslam::sim {
 
+struct WalkStyle;
+
 // Where a walker is and what it does at a time: a path through waypoints with speed changes, turns and pauses.
 class WalkPath {
  public:
@@ -20,6 +22,10 @@ class WalkPath {
     Eigen::Vector2d from, to;   // floor positions; from == to for a pause
   };
   WalkPath(const StageArea& area, double duration, double start_time, bool start_left, std::uint64_t seed);
+  // Walks as people walk in the TUM recordings (walk_styles.cpp): 1.0-1.5 m/s, stops, turns, some walkers
+  // coming up to 0.55-0.9 m in front of the camera and standing there (they then fill 60-70 % of the image).
+  static WalkPath realistic(const StageArea& area, const WalkStyle& style, double duration,
+                            double start_time, int walker, std::uint64_t seed);
   Eigen::Vector2d position(double t) const;
   double heading(double t) const;       // yaw of the walking direction (rad, 0 = +x)
   double distance(double t) const;      // metres walked since the start (drives the gait)
@@ -27,6 +33,8 @@ class WalkPath {
   const std::vector<Leg>& legs() const { return legs_; }
 
  private:
+  WalkPath() = default;
+  void measureDistances();
   std::vector<Leg> legs_;
   std::vector<double> distance_at_leg_;
 };
@@ -36,6 +44,8 @@ class Actor {
   virtual ~Actor() = default;
   // Appends the actor's quads at time t; `viewer` is the camera position (billboards turn towards it).
   virtual void emit(double t, const Eigen::Vector3d& viewer, std::vector<Quad>& out) const = 0;
+  // How far the person's body moves from t to t + dt (world, metres): for motion blur of people.
+  virtual Eigen::Vector3d displacement(double /*t*/, double /*dt*/) const { return Eigen::Vector3d::Zero(); }
   int id() const { return id_; }
 
  protected:
@@ -50,10 +60,36 @@ struct PersonCutout {
   std::string source;
 };
 
+// How walkers move (the realistic style of the harder presets; the classic style is WalkPath's constructor).
+struct WalkStyle {
+  bool realistic = false;          // false: the classic walks (0.6-1.4 m/s)
+  double speed_min = 1.0, speed_max = 1.5;  // m/s
+  bool start_in_view = false;      // walkers are in front of the camera in the first frame
+  double close_prob = 0.0;         // probability that a crossing is replaced by a visit close to the camera
+  double first_close_s = -1;       // >= 0: walker 1 starts a close visit at once (for short sequences)
+  double close_min_m = 0.55, close_max_m = 0.85;  // distance of a close visit from the camera (floor plane)
+  double close_stand_min_s = 1.2, close_stand_max_s = 2.5;
+  Eigen::Vector2d camera_xy{0, -0.3};   // the camera's start position on the floor plane
+  Eigen::Vector2d camera_dir{0, 1};     // and its viewing direction there (unit)
+};
+
+// Photo people of the harder presets: more cut-outs and variants, bodies with depth, turning with the walk.
+struct PhotoPeopleStyle {
+  bool variety = false;     // horizontal flips, colour / brightness shifts of the clothes, height 1.55-1.9 m
+  bool body = false;        // curved body of vertical slabs, swinging legs, turning with the walking direction
+  int slabs = 5;            // vertical slabs across the body
+  double bulge_m = 0.12;    // the middle slab is this much nearer than the edges
+  double max_turn_deg = 65; // the body turns with the walk, but at most this far from facing the camera
+};
+
 struct ActorOptions {
   std::string behaviour = "walking";  // walking | sitting | none
-  std::string kind = "mixed";         // articulated | billboard | mixed (first articulated, second billboard, ...)
+  // articulated | billboard | mixed (first articulated, second billboard, ...) | photo (every person a photo
+  // person with the PhotoPeopleStyle below)
+  std::string kind = "mixed";
   int count = 2;
+  WalkStyle walk;
+  PhotoPeopleStyle photo;
 };
 
 // Throws std::invalid_argument for an unknown behaviour or kind. Billboards need cut-outs; without any, all

@@ -109,6 +109,8 @@ class PresetMotion : public CameraMotion {
                                    std::sin(el) * Eigen::Vector3d::UnitZ())
                                       .normalized();
       T = lookAt(centre + 0.5 * dir, look_at_);
+    } else if (preset_ == "turn") {
+      T = turnPose(t);
     } else if (preset_ != "static") {
       throw std::logic_error("unreachable");
     }
@@ -124,6 +126,22 @@ class PresetMotion : public CameraMotion {
   }
 
  private:
+  // A slow turn about the vertical through the start, facing each wall in turn: per 15 s, 10 s facing a wall
+  // (panning +-8 deg and swaying +-0.1 m sideways, as a person looks around) and a 5 s turn of 90 deg.
+  Eigen::Isometry3d turnPose(double t) const {
+    const double deg = M_PI / 180, period = 15.0;
+    const int wall = static_cast<int>(std::floor(t / period));
+    const double c = t - wall * period;
+    double yaw = 90 * deg * wall;
+    if (c > 10.0) yaw += 90 * deg * 0.5 * (1 - std::cos(M_PI * (c - 10.0) / 5.0));
+    yaw += 8 * deg * oscillation(c, 0, 10, 1);
+    const Eigen::Vector3d forward = look_at_ - start_;
+    const Eigen::Vector3d dir = Eigen::AngleAxisd(-yaw, Eigen::Vector3d::UnitZ()) * forward;  // clockwise from above
+    const Eigen::Vector3d side = dir.cross(Eigen::Vector3d::UnitZ()).normalized();
+    const Eigen::Vector3d position = start_ + 0.1 * oscillation(c, 0, 10, 1.5) * side;
+    return lookAt(position, position + dir);
+  }
+
   std::string preset_;
   Eigen::Vector3d start_, look_at_;
   JitterOptions jitter_;
@@ -149,8 +167,9 @@ class TrajectoryMotion : public CameraMotion {
 std::unique_ptr<CameraMotion> makeCameraMotion(const std::string& preset, const Eigen::Vector3d& start,
                                                const Eigen::Vector3d& look_at, const JitterOptions& jitter,
                                                std::uint64_t seed) {
-  if (preset != "xyz" && preset != "rpy" && preset != "halfsphere" && preset != "static")
-    throw std::invalid_argument("unknown camera motion '" + preset + "' (expected xyz, rpy, halfsphere or static)");
+  if (preset != "xyz" && preset != "rpy" && preset != "halfsphere" && preset != "static" && preset != "turn")
+    throw std::invalid_argument("unknown camera motion '" + preset +
+                                "' (expected xyz, rpy, halfsphere, static, turn or tum:NAME)");
   return std::make_unique<PresetMotion>(preset, start, look_at, jitter, seed);
 }
 

@@ -92,6 +92,7 @@ RenderOutput render(const std::vector<Quad>& quads, const std::vector<Light>& li
   RenderOutput out;
   out.depth = cv::Mat(H, W, CV_32F, cv::Scalar(0));
   out.actor = cv::Mat(H, W, CV_8U, cv::Scalar(0));
+  out.ir = cv::Mat(H, W, CV_8U, cv::Scalar(0));
   if (options.shade) out.colour = cv::Mat(H, W, CV_32FC3, cv::Scalar(0, 0, 0));
   const double f = std::sqrt(cam.fx * cam.fy);
   for (int y = 0; y < H; ++y) {
@@ -104,6 +105,7 @@ RenderOutput render(const std::vector<Quad>& quads, const std::vector<Light>& li
       const double z = zrow[x];
       out.depth.at<float>(y, x) = static_cast<float>(z);
       out.actor.at<uint8_t>(y, x) = static_cast<uint8_t>(std::min(255, quads[k].actor));
+      out.ir.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(255.0f * quads[k].ir_return);
       if (!options.shade || !quads[k].texture) continue;
       const CameraQuad& c = cq[k];
       const Eigen::Vector3d d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0);
@@ -119,6 +121,10 @@ RenderOutput render(const std::vector<Quad>& quads, const std::vector<Light>& li
       const cv::Vec3f albedo = quads[k].texture->sample(s[0] * c.len_u, (1.0f - s[1]) * c.len_v, footprint);
       const Eigen::Vector3d pw = T_wc * pc, nw = T_wc.linear() * n;
       double light = ambient;
+      if (quads[k].emission > 0) {
+        out.colour.at<cv::Vec3f>(y, x) = albedo * quads[k].emission;
+        continue;
+      }
       for (const Light& l : lights) {
         const Eigen::Vector3d to = l.position - pw;
         const double dist2 = to.squaredNorm();

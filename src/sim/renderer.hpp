@@ -14,6 +14,7 @@ struct RenderOutput {
   cv::Mat colour;  // CV_32FC3 BGR in 0..1 (empty when not shaded)
   cv::Mat depth;   // CV_32F, z in metres along the optical axis; 0 where nothing was hit
   cv::Mat actor;   // CV_8U, actor id of the visible surface (0 = static scene)
+  cv::Mat ir;      // CV_8U, 255 x Quad::ir_return of the visible surface (0 where nothing was hit)
 };
 
 struct RenderOptions {

@@ -4,12 +4,15 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "sim/photo_textures.hpp"
+#include "sim/scene_parts.hpp"
+
 namespace ilslam::sim {
-namespace {
+namespace parts {
 
 using V3 = Eigen::Vector3d;
 
-TexturePtr tex(const cv::Mat& img, double mu, double mv, bool tiled = true) {
+TexturePtr tex(const cv::Mat& img, double mu, double mv, bool tiled) {
   auto t = std::make_shared<Texture>(img, mu, mv);
   t->tiled = tiled;
   return t;
@@ -18,14 +21,9 @@ TexturePtr tex(const cv::Mat& img, double mu, double mv, bool tiled = true) {
 // A quad on a wall, given in the wall's own 2D coordinates: the wall is the plane through `corner`, spanned by
 // unit vectors `right` and `up`, pushed `out` metres towards the room (so it is drawn in front of the wall).
 void wallQuad(std::vector<Quad>& q, const V3& corner, const V3& right, const V3& up, const V3& inward, double x,
-              double y, double w, double h, TexturePtr t, double out = 0.004) {
+              double y, double w, double h, TexturePtr t, double out) {
   q.push_back({corner + x * right + y * up + out * inward, w * right, h * up, std::move(t)});
 }
-
-struct Wall {
-  V3 corner, right, up, inward;
-  double width, height;
-};
 
 // The four walls, seen from inside: `right` runs left-to-right for a viewer facing the wall.
 std::vector<Wall> roomWalls(double x0, double x1, double y0, double y1, double h) {
@@ -89,21 +87,33 @@ void addChair(Scene& s, const V3& seat_centre, const TexturePtr& cloth, const Te
   addBox(s.quads, V3(seat_centre.x(), seat_centre.y(), 0.03), V3(0.55, 0.08, 0.04), -0.6, metal);
 }
 
-Scene makeOffice(std::uint64_t seed) {
+}  // namespace parts
+
+namespace {
+
+using namespace parts;
+
+Scene makeOffice(std::uint64_t seed, const PhotoLibrary* photos) {
   using namespace textures;
   Scene s;
   s.name = "office";
+  // With photographs: posters and window views from photos, their fine detail on walls, floor and desks.
+  const bool real = photos && !photos->empty();
+  auto poster = [&](int w, int h, std::uint64_t sd) { return real ? photos->poster(w, h, sd) : textures::poster(w, h, sd); };
+  auto detail = [&](cv::Mat base, std::uint64_t sd, double amount) {
+    return real ? photos->detail(base, sd + 1000, amount) : base;
+  };
   const double x0 = -2.5, x1 = 2.5, y0 = -3.0, y1 = 3.0, H = 3.0;
-  auto floor = tex(carpet(512, seed + 1, {0.42f, 0.40f, 0.38f}), 1.2, 1.2);
+  auto floor = tex(detail(carpet(512, seed + 1, {0.42f, 0.40f, 0.38f}), seed + 1, 0.15), 1.2, 1.2);
   auto ceiling = tex(ceilingTiles(512, seed + 2), 1.2, 1.2);
-  std::vector<TexturePtr> walls{tex(paint(256, seed + 3, {0.80f, 0.84f, 0.86f}, 0.10), 2.0, 2.0),
-                                tex(paint(256, seed + 4, {0.70f, 0.80f, 0.84f}, 0.10), 2.0, 2.0),
-                                tex(paint(256, seed + 5, {0.78f, 0.82f, 0.80f}, 0.10), 2.0, 2.0),
-                                tex(paint(256, seed + 6, {0.72f, 0.78f, 0.86f}, 0.10), 2.0, 2.0)};
+  std::vector<TexturePtr> walls{tex(detail(paint(256, seed + 3, {0.80f, 0.84f, 0.86f}, 0.10), seed + 3, 0.05), 2.0, 2.0),
+                                tex(detail(paint(256, seed + 4, {0.70f, 0.80f, 0.84f}, 0.10), seed + 4, 0.05), 2.0, 2.0),
+                                tex(detail(paint(256, seed + 5, {0.78f, 0.82f, 0.80f}, 0.10), seed + 5, 0.05), 2.0, 2.0),
+                                tex(detail(paint(256, seed + 6, {0.72f, 0.78f, 0.86f}, 0.10), seed + 6, 0.05), 2.0, 2.0)};
   addRoom(s, floor, ceiling, walls, x0, x1, y0, y1, H);
   const auto W = roomWalls(x0, x1, y0, y1, H);
 
-  auto woodTop = tex(wood(512, seed + 7, {0.20f, 0.33f, 0.50f}, {0.42f, 0.60f, 0.78f}), 0.8, 0.8);
+  auto woodTop = tex(detail(wood(512, seed + 7, {0.20f, 0.33f, 0.50f}, {0.42f, 0.60f, 0.78f}), seed + 7, 0.1), 0.8, 0.8);
   auto metal = tex(fractalNoise(128, seed + 8, {0.25f, 0.25f, 0.27f}, {0.40f, 0.40f, 0.42f}, 8, 3, 0.5), 0.3, 0.3);
   auto darkWood = tex(wood(256, seed + 9, {0.10f, 0.16f, 0.25f}, {0.22f, 0.32f, 0.45f}), 0.6, 0.6);
   auto frame = tex(fractalNoise(128, seed + 10, {0.85f, 0.85f, 0.85f}, {0.95f, 0.95f, 0.95f}, 4, 2, 0.5), 0.5, 0.5);
@@ -115,8 +125,14 @@ Scene makeOffice(std::uint64_t seed) {
   wallQuad(s.quads, far.corner, far.right, far.up, far.inward, 1.55, 1.10, 1.40, 0.90,
            tex(textPage(700, 450, seed + 13, {0.96f, 0.96f, 0.96f}, {0.5f, 0.2f, 0.1f}, 0.9), 1.4, 0.9, false));
   addFrame(s.quads, far, 1.55, 1.10, 1.40, 0.90, 0.03, 0.03, metal, true);
+  // Windows: glass gives the Kinect no depth (ir_return 0); with photos, a bright view outside.
+  auto window = [&](int w, int h, std::uint64_t sd, cv::Vec3f dark, cv::Vec3f light, double mu, double mv) {
+    return tex(real ? photos->view(w, h, sd) : fractalNoise(256, sd, dark, light, 2, 3, 0.5), mu, mv, false);
+  };
   wallQuad(s.quads, far.corner, far.right, far.up, far.inward, 3.25, 1.05, 1.20, 1.25,
-           tex(fractalNoise(256, seed + 14, {0.85f, 0.70f, 0.55f}, {0.98f, 0.90f, 0.80f}, 2, 3, 0.5), 1.2, 1.25, false));
+           window(384, 400, seed + 14, {0.85f, 0.70f, 0.55f}, {0.98f, 0.90f, 0.80f}, 1.2, 1.25));
+  s.quads.back().ir_return = 0.0f;
+  if (real) s.quads.back().emission = 1.1f;
   addFrame(s.quads, far, 3.25, 1.05, 1.20, 1.25, 0.06, 0.08, frame, true);
   addBox(s.quads, far.corner + 3.85 * far.right + 1.675 * far.up + 0.04 * far.inward, V3(0.04, 0.06, 1.25), 0, frame);
   wallQuad(s.quads, far.corner, far.right, far.up, far.inward, 0.1, 0.35, 1.2, 0.45,
@@ -132,7 +148,9 @@ Scene makeOffice(std::uint64_t seed) {
   const Wall& right = W[3];
   wallQuad(s.quads, right.corner, right.right, right.up, right.inward, 1.4, 1.0, 0.75, 1.0, tex(poster(380, 500, seed + 17), 0.75, 1.0, false));
   wallQuad(s.quads, right.corner, right.right, right.up, right.inward, 3.0, 1.0, 1.4, 1.3,
-           tex(fractalNoise(256, seed + 18, {0.80f, 0.68f, 0.55f}, {0.98f, 0.92f, 0.82f}, 2, 3, 0.5), 1.4, 1.3, false));
+           window(448, 416, seed + 18, {0.80f, 0.68f, 0.55f}, {0.98f, 0.92f, 0.82f}, 1.4, 1.3));
+  s.quads.back().ir_return = 0.0f;
+  if (real) s.quads.back().emission = 1.1f;
   addFrame(s.quads, right, 3.0, 1.0, 1.4, 1.3, 0.06, 0.08, frame, true);
   const Wall& back = W[1];
   wallQuad(s.quads, back.corner, back.right, back.up, back.inward, 1.8, 1.1, 0.9, 1.2, tex(poster(450, 600, seed + 19), 0.9, 1.2, false));
@@ -158,6 +176,7 @@ Scene makeOffice(std::uint64_t seed) {
     addBox(s.quads, V3(cx, 2.15, 0.76 + 0.38), V3(0.58, 0.04, 0.37), 0,
            {metal, metal, metal, nullptr, metal, metal});
     s.quads.push_back({V3(cx - 0.275, 2.128, 0.76 + 0.21), V3(0.55, 0, 0), V3(0, 0, 0.34), scr});
+    s.quads.back().ir_return = 0.35f;  // a glossy screen returns little of the pattern
     addBox(s.quads, V3(cx, 1.85, 0.765), V3(0.45, 0.15, 0.02), 0,
            {metal, metal, metal, metal, tex(keyboard(450, 150), 0.45, 0.15, false), metal});
     // papers lying on the desk
@@ -262,10 +281,16 @@ void addBox(std::vector<Quad>& quads, const Eigen::Vector3d& centre, const Eigen
   addBox(quads, centre, size, yaw, std::vector<TexturePtr>(6, texture), actor);
 }
 
-Scene makeScene(const std::string& name, std::uint64_t seed) {
-  if (name == "office") return makeOffice(seed);
+Scene makeScene(const std::string& name, std::uint64_t seed) { return makeScene(name, seed, nullptr); }
+
+Scene makeScene(const std::string& name, std::uint64_t seed, const PhotoLibrary* photos) {
+  if (name == "office") return makeOffice(seed, photos);
   if (name == "lowtex") return makeLowTexture(seed);
-  throw std::invalid_argument("unknown scene '" + name + "' (expected office or lowtex)");
+  if (name == "lab") return makeLab(seed, photos);
+  if (name == "corridor") return makeCorridor(seed, photos);
+  throw std::invalid_argument("unknown scene '" + name + "' (expected office, lowtex, lab or corridor)");
 }
+
+std::vector<std::string> sceneNames() { return {"office", "lowtex", "lab", "corridor"}; }
 
 }  // namespace ilslam::sim

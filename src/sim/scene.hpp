@@ -18,6 +18,11 @@ struct Quad {
   Eigen::Vector3d origin, edge_u, edge_v;
   TexturePtr texture;
   int actor = 0;  // 0: static scene; k > 0: the k-th person
+  // Share of the Kinect's IR pattern that comes back (1: matte; lower: dark, shiny or glass surfaces, which give
+  // holes in the depth image when DepthSensorOptions::ir_dropout is on).
+  float ir_return = 1.0f;
+  // > 0: the surface emits this much light and ignores the room's lights (the view through a window).
+  float emission = 0.0f;
 };
 
 struct Light {
@@ -39,7 +44,10 @@ struct Scene {
   Eigen::Vector3d look_at;          // what the camera looks at
   StageArea walk_area;              // between the camera and the scene, where walkers cross the view
   std::vector<Eigen::Vector3d> seats;  // seat positions (x, y, seat height) facing -y (towards the camera side)
+  Eigen::Vector3d turn_position{0, 0, 1.35};  // where the `turn` camera motion stands (facing each wall in turn)
 };
+
+class PhotoLibrary;
 
 // Adds an axis-aligned box (rotated by yaw about z around its centre) as 6 quads; textures per face in the order
 // +x, -x, +y, -y, +z (top), -z (bottom); a null texture skips the face.
@@ -52,5 +60,10 @@ void addBox(std::vector<Quad>& quads, const Eigen::Vector3d& centre, const Eigen
 // "office": textured, TUM fr3-like desk area seen from about 2 m. "lowtex": plain walls with door and window frames,
 // shelves and skirting: strong straight edges, few corners. Throws std::invalid_argument for another name.
 Scene makeScene(const std::string& name, std::uint64_t seed);
+// With photographs (posters, wall and floor detail, the view through windows; null: procedural textures only), and
+// the scenes that need them: "lab" (a 7 x 12 m open office, far wall beyond the depth range, windows with a
+// distant view) and "corridor" (2.6 x 18 m, its far end beyond range). Throws std::invalid_argument.
+Scene makeScene(const std::string& name, std::uint64_t seed, const PhotoLibrary* photos);
+std::vector<std::string> sceneNames();
 
 }  // namespace ilslam::sim

@@ -13,10 +13,19 @@ double depthNoiseSigma(double z, const DepthSensorOptions& o) {
 }
 
 cv::Mat depthSensor(const cv::Mat& depth, const DepthSensorOptions& o, double depth_factor, std::uint64_t seed) {
-  const int W = depth.cols, H = depth.rows;
+  return depthSensor(depth, cv::Mat(), o, depth_factor, seed);
+}
+
+cv::Mat depthSensor(const cv::Mat& true_depth, const cv::Mat& ir_return, const DepthSensorOptions& o,
+                    double depth_factor, std::uint64_t seed) {
+  const int W = true_depth.cols, H = true_depth.rows;
   cv::Mat out(H, W, CV_16U, cv::Scalar(0));
   const double fb = o.ir_focal_px * o.baseline_m;
   cv::Mat hole(H, W, CV_8U, cv::Scalar(0));
+  const bool fatten = o.enabled && o.fattening_px > 0;
+  const cv::Mat depth = fatten ? fattenDepthEdges(true_depth, o, seed) : true_depth;
+  if (o.enabled && o.projector_shadow) hole |= projectorShadow(depth, o);
+  if (o.enabled && o.ir_dropout && !ir_return.empty()) hole |= irDropout(ir_return, seed);
   if (o.enabled) {
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) {
@@ -53,7 +62,7 @@ cv::Mat depthSensor(const cv::Mat& depth, const DepthSensorOptions& o, double de
 
 cv::Mat rgbSensor(const cv::Mat& colour, const cv::Mat& depth, const PinholeCamera& cam, const Eigen::Isometry3d& T_wc,
                   const Eigen::Isometry3d& T_start, const Eigen::Isometry3d& T_end, double time_s,
-                  const RgbSensorOptions& o, std::uint64_t seed) {
+                  const RgbSensorOptions& o, std::uint64_t seed, const ActorMotion* actors) {
   const int W = colour.cols, H = colour.rows;
   cv::Mat img;
   if (!o.enabled) {
@@ -63,13 +72,23 @@ cv::Mat rgbSensor(const cv::Mat& colour, const cv::Mat& depth, const PinholeCame
   // Motion blur: average of the sharp image along each pixel's path during the exposure.
   cv::Mat blurred = colour.clone();
   if (o.exposure_s > 0 && o.blur_samples > 1) {
-    const Eigen::Isometry3d A = T_start.inverse() * T_wc, B = T_end.inverse() * T_wc;  // current cam -> cam at ends
+    const Eigen::Isometry3d S = T_start.inverse(), E = T_end.inverse();
+    const Eigen::Isometry3d A = S * T_wc, B = E * T_wc;  // current cam -> cam at the exposure's ends
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) {
         const float z = depth.at<float>(y, x);
         if (z <= 0) continue;
         const Eigen::Vector3d p = cam.backProject(x, y, z);
-        const Eigen::Vector3d pa = A * p, pb = B * p;
+        Eigen::Vector3d pa = A * p, pb = B * p;
+        if (actors) {
+          // A person's surface moves too: where it was at the exposure's ends, seen from the camera then.
+          const int id = actors->actor.at<uint8_t>(y, x);
+          if (id > 0 && id < static_cast<int>(actors->to_start.size())) {
+            const Eigen::Vector3d pw = T_wc * p;
+            pa = S * (pw + actors->to_start[id]);
+            pb = E * (pw + actors->to_end[id]);
+          }
+        }
         if (pa.z() <= 0.05 || pb.z() <= 0.05) continue;
         const Eigen::Vector2d ua = cam.project(pa), ub = cam.project(pb);
         if ((ua - ub).squaredNorm() < 0.09) continue;  // under 0.3 px: no visible blur

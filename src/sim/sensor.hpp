@@ -3,6 +3,7 @@
 // documented numbers; with `enabled = false` the images are the exact renders (for tests).
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <vector>
 #include <opencv2/core.hpp>
 
 #include "io/camera.hpp"
@@ -27,6 +28,28 @@ struct DepthSensorOptions {
   double edge_hole_prob = 0.6;
   double dropout_prob = 0.0003;
   int dropout_radius = 3;
+  // Kinect effects of the harder presets (off by default, so the older presets render as before):
+  // - projector shadow: the IR projector sits beside the IR camera (baseline_m), so background just beside a
+  //   foreground object (on its left in the image) gets no pattern and no depth: a band f_ir b (1/z_fg - 1/z_bg)
+  //   pixels wide (29 px for a person at 1 m before a wall at 3 m).
+  bool projector_shadow = false;
+  // - edge fattening and flying pixels: the correlation window of the stereo matcher lets the foreground grow
+  //   by up to fattening_px at discontinuities (with probability fattening_prob per pixel) and gives some pixels
+  //   a depth between the two surfaces (flying_prob).
+  int fattening_px = 0;
+  double fattening_prob = 0.7;
+  double flying_prob = 0.15;
+  // - IR dropout: dark, shiny and glass surfaces (Quad::ir_return < 1) return too little of the pattern: a pixel
+  //   is measured with probability ir_return (in blobs of about 2 px, as the correlation window is).
+  bool ir_dropout = false;
+};
+
+// The world motion of each person during the exposure, so that moving people blur along their own image path:
+// entry k (actor id k) is the displacement of that person's surface from the frame's time to the start and the end
+// of the exposure (entry 0, the static scene, stays zero).
+struct ActorMotion {
+  cv::Mat actor;  // CV_8U actor id per pixel (the render's)
+  std::vector<Eigen::Vector3d> to_start, to_end;
 };
 
 struct RgbSensorOptions {
@@ -43,12 +66,22 @@ struct RgbSensorOptions {
 // True depth (CV_32F metres, 0 = nothing) to the 16-bit PNG image (value = z * depth_factor, 0 = no measurement).
 cv::Mat depthSensor(const cv::Mat& depth, const DepthSensorOptions& options, double depth_factor,
                     std::uint64_t frame_seed);
+// The same with the IR return of each pixel (CV_8U, the render's `ir`; empty: all matte) for ir_dropout.
+cv::Mat depthSensor(const cv::Mat& depth, const cv::Mat& ir_return, const DepthSensorOptions& options,
+                    double depth_factor, std::uint64_t frame_seed);
+
+// The Kinect effects alone, on true depth (CV_32F metres): fattening and flying pixels change depth values;
+// projector shadows and IR dropout are returned as holes (CV_8U, 1 = no measurement). Used by depthSensor.
+cv::Mat fattenDepthEdges(const cv::Mat& depth, const DepthSensorOptions& options, std::uint64_t frame_seed);
+cv::Mat projectorShadow(const cv::Mat& depth, const DepthSensorOptions& options);
+cv::Mat irDropout(const cv::Mat& ir_return, std::uint64_t frame_seed);
 
 // Shaded render (CV_32FC3 0..1) to the 8-bit image. Motion blur reprojects each pixel's surface point (from the
 // true depth) through the camera poses over the exposure; T_start/T_end are camera-to-world at its ends.
 cv::Mat rgbSensor(const cv::Mat& colour, const cv::Mat& depth, const PinholeCamera& camera,
                   const Eigen::Isometry3d& T_wc, const Eigen::Isometry3d& T_start, const Eigen::Isometry3d& T_end,
-                  double time_s, const RgbSensorOptions& options, std::uint64_t frame_seed);
+                  double time_s, const RgbSensorOptions& options, std::uint64_t frame_seed,
+                  const ActorMotion* actor_motion = nullptr);
 
 // The standard deviation of the depth noise at depth z for these options (without quantisation).
 double depthNoiseSigma(double z, const DepthSensorOptions& options);

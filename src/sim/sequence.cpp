@@ -21,6 +21,7 @@
 #include "io/text_table.hpp"
 #include "io/trajectory_io.hpp"
 #include "sim/cutouts.hpp"
+#include "sim/photo_textures.hpp"
 #include "sim/random.hpp"
 #include "sim/renderer.hpp"
 #include "sim/scene.hpp"
@@ -29,23 +30,6 @@ namespace ilslam::sim {
 namespace fs = std::filesystem;
 
 namespace {
-
-struct PresetDef {
-  const char* name;
-  const char* scene;
-  const char* behaviour;
-  const char* motion;
-};
-
-const PresetDef kPresets[] = {
-    {"walking_xyz", "office", "walking", "xyz"},        {"walking_rpy", "office", "walking", "rpy"},
-    {"walking_halfsphere", "office", "walking", "halfsphere"}, {"walking_static", "office", "walking", "static"},
-    {"sitting_xyz", "office", "sitting", "xyz"},        {"sitting_rpy", "office", "sitting", "rpy"},
-    {"sitting_halfsphere", "office", "sitting", "halfsphere"}, {"sitting_static", "office", "sitting", "static"},
-    {"static_xyz", "office", "none", "xyz"},            {"static_rpy", "office", "none", "rpy"},
-    {"static_halfsphere", "office", "none", "halfsphere"}, {"static_static", "office", "none", "static"},
-    {"lowtex_walking", "lowtex", "walking", "xyz"},     {"lowtex_static", "lowtex", "none", "xyz"},
-};
 
 // Stamps are rounded to microseconds, the precision of the TUM files, so that what is written is what was rendered.
 double roundStamp(double t) { return std::round(t * 1e6) / 1e6; }
@@ -84,6 +68,9 @@ Clock fileClock(const fs::path& file, double seconds) {
       throw InputError(file, row.line, "expected 't_rgb rgb/x.png t_depth depth/y.png'");
     c.rgb.push_back(parseNumber(file, row.line, row.fields[0], "the rgb time stamp"));
     c.depth.push_back(parseNumber(file, row.line, row.fields[2], "the depth time stamp"));
+    // A NaN or infinite stamp would make the sequence's length non-finite (people's walks, frame counts).
+    if (!std::isfinite(c.rgb.back()) || !std::isfinite(c.depth.back()))
+      throw InputError(file, row.line, "time stamps must be finite numbers");
   }
   if (c.rgb.empty()) throw InputError(file, 0, "no stamps listed");
   std::sort(c.rgb.begin(), c.rgb.end());
@@ -141,41 +128,104 @@ nlohmann::ordered_json settingsJson(const SimOptions& o) {
             {"quantise", d.quantise}, {"subpixel_steps", d.subpixel_steps}, {"edge_jump", d.edge_jump},
             {"edge_hole_prob", d.edge_hole_prob}, {"dropout_prob", d.dropout_prob},
             {"dropout_radius", d.dropout_radius}}},
+          {"effects",
+           {{"people", o.actors.kind}, {"photo_variety", o.actors.photo.variety}, {"photo_body", o.actors.photo.body},
+            {"realistic_walks", o.actors.walk.realistic}, {"people_at_start", o.actors.walk.start_in_view},
+            {"close_prob", o.actors.walk.close_prob}, {"first_close", o.actors.walk.first_close_s >= 0},
+            {"projector_shadow", d.projector_shadow}, {"fattening_px", d.fattening_px},
+            {"ir_dropout", d.ir_dropout}, {"photo_textures", o.photo_textures}, {"actor_blur", o.actor_blur},
+            {"tum_clock", o.tum_clock}}},
           {"rgb_sensor",
            {{"enabled", r.enabled}, {"read_noise", r.read_noise}, {"shot_noise", r.shot_noise},
             {"exposure_s", r.exposure_s}, {"blur_samples", r.blur_samples}, {"drift_amplitude", r.drift_amplitude},
             {"drift_period_s", r.drift_period_s}, {"vignetting", r.vignetting}}}};
 }
 
+
+// tum:NAME motions and real clocks resolved to files of tum_reference (fr3_walking_xyz: the ground truth of
+// rgbd_dataset_freiburg3_walking_xyz and associations/fr3_walking_xyz.txt); what is missing falls back to the
+// synthetic motion, with a note.
+SimOptions resolveRealPaths(const SimOptions& in, std::vector<std::string>& notes) {
+  SimOptions o = in;
+  auto recording = [](const std::string& name) {  // fr3_walking_xyz -> rgbd_dataset_freiburg3_walking_xyz
+    return name.size() > 4 && name.rfind("fr", 0) == 0 ? "rgbd_dataset_freiburg" + name.substr(2, 1) + name.substr(3)
+                                                        : name;
+  };
+  std::error_code ec;
+  if (o.motion.rfind("tum:", 0) == 0) {
+    const std::string name = o.motion.substr(4);
+    const fs::path gt = o.tum_reference / recording(name) / "groundtruth.txt";
+    const fs::path assoc = o.tum_reference / "associations" / (name + ".txt");
+    if (!o.tum_reference.empty() && fs::is_regular_file(gt, ec)) {
+      if (o.trajectory.empty()) o.trajectory = gt;
+      if (o.clock.empty() && fs::is_regular_file(assoc, ec)) o.clock = assoc;
+    } else {
+      notes.push_back("real camera path " + name + " not found under '" + o.tum_reference.string() +
+                      "': synthetic motion " + o.synthetic_motion);
+      o.motion = o.synthetic_motion;
+    }
+  }
+  if (!o.tum_clock.empty() && o.clock.empty()) {
+    const fs::path assoc = o.tum_reference / "associations" / (o.tum_clock + ".txt");
+    if (!o.tum_reference.empty() && fs::is_regular_file(assoc, ec))
+      o.clock = assoc;
+    else
+      notes.push_back("real clock " + o.tum_clock + " not found: synthetic clock");
+  }
+  if (o.motion.rfind("tum:", 0) == 0) o.motion = o.synthetic_motion;  // the trajectory drives the camera
+  return o;
+}
+
+// Coverage statistics of the people, by their masks and by their boxes (what a detector reports; the issue's
+// "boxes cover 60 % of the image"): frames over 60 %, the longest such stretch, the first frame.
+void summariseCoverage(const std::vector<double>& stamps, const std::vector<RgbFrameResult>& frames,
+                       const cv::Size& image, SimResult& r) {
+  std::size_t over = 0;
+  double run_start = -1, box_run_start = -1;
+  cv::Mat boxes(image, CV_8U);
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    double c = 0;
+    for (double v : frames[k].coverage) c += v;
+    boxes.setTo(0);
+    for (const auto& [id, box] : frames[k].boxes) boxes(box).setTo(1);
+    const double b = static_cast<double>(cv::countNonZero(boxes)) / image.area();
+    r.max_box_coverage = std::max(r.max_box_coverage, b);
+    if (k == 0) r.first_frame_coverage = c;
+    if (c >= 0.6) {
+      ++over;
+      if (run_start < 0) run_start = stamps[k];
+      r.longest_over_60_s = std::max(r.longest_over_60_s, stamps[k] - run_start);
+    } else {
+      run_start = -1;
+    }
+    if (b >= 0.6) {
+      if (box_run_start < 0) box_run_start = stamps[k];
+      r.longest_box_over_60_s = std::max(r.longest_box_over_60_s, stamps[k] - box_run_start);
+    } else {
+      box_run_start = -1;
+    }
+  }
+  r.share_frames_over_60 = frames.empty() ? 0.0 : static_cast<double>(over) / frames.size();
+}
+
 }  // namespace
 
-std::vector<std::string> presetNames() {
-  std::vector<std::string> n;
-  for (const auto& p : kPresets) n.push_back(p.name);
-  return n;
-}
-
-void applyPreset(const std::string& name, SimOptions& o) {
-  for (const auto& p : kPresets)
-    if (name == p.name) {
-      o.scene = p.scene;
-      o.actors.behaviour = p.behaviour;
-      o.motion = p.motion;
-      return;
-    }
-  std::string known;
-  for (const auto& n : presetNames()) known += (known.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown preset '" + name + "' (known: " + known + ")");
-}
-
-SimResult renderSequence(const SimOptions& o, const fs::path& out, const ProgressCallback& progress) {
+SimResult renderSequence(const SimOptions& options, const fs::path& out, const ProgressCallback& progress) {
   const auto started = std::chrono::steady_clock::now();
-  if (!(o.seconds > 0)) throw std::invalid_argument("seconds must be positive");
-  if (!(o.rgb_rate_hz > 0) || !(o.groundtruth_rate_hz > 0)) throw std::invalid_argument("rates must be positive");
-  o.camera.validate();
+  if (!(options.seconds > 0)) throw std::invalid_argument("seconds must be positive");
+  if (!(options.rgb_rate_hz > 0) || !(options.groundtruth_rate_hz > 0))
+    throw std::invalid_argument("rates must be positive");
+  options.camera.validate();
   SimResult result;
+  const SimOptions o = resolveRealPaths(options, result.notes);
 
-  const Scene scene = makeScene(o.scene, o.scene_seed);
+  PhotoLibrary photos;
+  if (o.photo_textures) {
+    photos = PhotoLibrary::load(o.texture_dirs.empty() ? PhotoLibrary::defaultDirs() : o.texture_dirs);
+    if (photos.empty()) result.notes.push_back("no photo textures found (install opencv-doc): procedural textures");
+  }
+  result.photos_used = photos.size();
+  const Scene scene = makeScene(o.scene, o.scene_seed, &photos);
   const Eigen::Isometry3d start = lookAt(scene.camera_position, scene.look_at);
 
   // Camera path and clocks.
@@ -216,7 +266,11 @@ SimResult renderSequence(const SimOptions& o, const fs::path& out, const Progres
     clock.rgb.erase(std::remove_if(clock.rgb.begin(), clock.rgb.end(), beyond), clock.rgb.end());
     clock.depth.erase(std::remove_if(clock.depth.begin(), clock.depth.end(), beyond), clock.depth.end());
   } else {
-    motion = makeCameraMotion(o.motion, scene.camera_position, scene.look_at, o.jitter, o.seed);
+    // The turn stands where the scene says and starts facing +y (the far wall).
+    const bool turn = o.motion == "turn";
+    const Eigen::Vector3d from = turn ? scene.turn_position : scene.camera_position;
+    const Eigen::Vector3d to = turn ? Eigen::Vector3d(scene.turn_position + Eigen::Vector3d(0, 1, -0.1)) : scene.look_at;
+    motion = makeCameraMotion(o.motion, from, to, o.jitter, o.seed);
     clock = o.clock.empty() ? syntheticClock(o) : fileClock(o.clock, seconds);
   }
   if (clock.rgb.empty() || clock.depth.empty()) throw std::invalid_argument("the sequence has no frames");
@@ -229,7 +283,7 @@ SimResult renderSequence(const SimOptions& o, const fs::path& out, const Progres
     std::error_code ec;
     if (!o.person_images.empty() && !o.seg_model.empty() && fs::is_directory(o.person_images, ec) &&
         fs::is_regular_file(o.seg_model, ec)) {
-      cutouts = findPersonCutouts(o.person_images, o.seg_model);
+      cutouts = findPersonCutouts(o.person_images, o.seg_model, o.cutout_min_height, o.cutout_max_count);
       if (cutouts.empty()) result.notes.push_back("no whole person found in " + o.person_images.string());
     } else {
       result.notes.push_back("person photos or segmentation model not found (" + o.person_images.string() + ", " +
@@ -261,8 +315,19 @@ SimResult renderSequence(const SimOptions& o, const fs::path& out, const Progres
       const auto quads = quadsAt(t, T.translation());
       const RenderOutput r = render(quads, scene.lights, scene.ambient, T, o.camera);
       const double half = 0.5 * o.rgb_sensor.exposure_s;
+      ActorMotion people;
+      if (o.actor_blur) {
+        people.actor = r.actor;
+        people.to_start.assign(actors.size() + 1, Eigen::Vector3d::Zero());
+        people.to_end = people.to_start;
+        for (const auto& a : actors)
+          if (a->id() < static_cast<int>(people.to_start.size())) {
+            people.to_start[a->id()] = a->displacement(t, -half);
+            people.to_end[a->id()] = a->displacement(t, half);
+          }
+      }
       const cv::Mat img = rgbSensor(r.colour, r.depth, o.camera, T, motion->pose(t - half), motion->pose(t + half), t,
-                                    o.rgb_sensor, hash3(o.seed, 0x46B, task));
+                                    o.rgb_sensor, hash3(o.seed, 0x46B, task), o.actor_blur ? &people : nullptr);
       writePng(out / "rgb" / stampName(stamp), img);
       writePng(out / "masks" / stampName(stamp), r.actor);
       RgbFrameResult& res = rgb_results[task];
@@ -281,7 +346,7 @@ SimResult renderSequence(const SimOptions& o, const fs::path& out, const Progres
       ro.shade = false;
       const RenderOutput r = render(quads, scene.lights, scene.ambient, T, o.camera, ro);
       writePng(out / "depth" / stampName(stamp),
-               depthSensor(r.depth, o.depth_sensor, o.camera.depth_factor, hash3(o.seed, 0xDE9, k)));
+               depthSensor(r.depth, r.ir, o.depth_sensor, o.camera.depth_factor, hash3(o.seed, 0xDE9, k)));
     }
     const std::size_t d = ++done;
     if (progress) {
@@ -322,6 +387,7 @@ SimResult renderSequence(const SimOptions& o, const fs::path& out, const Progres
   }
   writeText(out / "detections.txt", det);
   result.mean_coverage = coverage_sum / n_rgb;
+  summariseCoverage(clock.rgb, rgb_results, cv::Size(o.camera.width, o.camera.height), result);
 
   // Ground truth at 100 Hz over the whole sequence.
   Trajectory gt;
@@ -342,6 +408,12 @@ SimResult renderSequence(const SimOptions& o, const fs::path& out, const Progres
                               {"person_sources", nlohmann::json::array()},
                               {"mean_people_coverage", result.mean_coverage},
                               {"max_people_coverage", result.max_coverage},
+                              {"share_frames_people_over_60", result.share_frames_over_60},
+                              {"longest_people_over_60_s", result.longest_over_60_s},
+                              {"first_frame_people_coverage", result.first_frame_coverage},
+                              {"max_people_box_coverage", result.max_box_coverage},
+                              {"longest_people_boxes_over_60_s", result.longest_box_over_60_s},
+                              {"photo_textures", photos.names()},
                               {"notes", result.notes},
                               {"frames", frames}};
   for (const auto& c : cutouts) meta["person_sources"].push_back(c.source);

@@ -18,7 +18,12 @@ struct SimOptions {
   std::string scene = "office";      // office | lowtex
   std::uint64_t scene_seed = 1;      // the room's textures and layout details
   ActorOptions actors;               // behaviour walking | sitting | none, kind, count
-  std::string motion = "xyz";        // xyz | rpy | halfsphere | static
+  // xyz | rpy | halfsphere | static | turn (facing each wall in turn, from Scene::turn_position) | tum:NAME (the
+  // real TUM path NAME, e.g. tum:fr3_walking_xyz, from tum_reference, with its real clock where there is one)
+  std::string motion = "xyz";
+  std::string synthetic_motion = "xyz";  // what `--motion synthetic` gives, and tum:NAME when NAME is not found
+  std::filesystem::path tum_reference;   // ../shared/tum_reference: real paths and clocks for tum:NAME, tum_clock
+  std::string tum_clock;             // take the real rgb/depth stamps of this fr3 recording (e.g. fr3_walking_rpy)
   std::filesystem::path trajectory;  // follow this TUM trajectory instead of the preset
   std::filesystem::path clock;       // take rgb/depth stamps from this associations file
   double seconds = 30.0;
@@ -36,18 +41,34 @@ struct SimOptions {
   // Billboard people: photos and the segmentation model that cuts them out (not needed for articulated people).
   std::filesystem::path person_images;
   std::filesystem::path seg_model;
+  int cutout_min_height = 200;       // smallest person (pixels) taken from a photo
+  std::size_t cutout_max_count = 6;  // at most this many cut-outs
+  // Photo textures (posters, window views, surface detail) from these folders; empty: PhotoLibrary::defaultDirs().
+  bool photo_textures = false;
+  std::vector<std::filesystem::path> texture_dirs;
+  bool actor_blur = false;           // motion blur also follows the people's own motion
   int threads = 0;                   // 0: all cores
 };
 
-// Named presets (walking_xyz, sitting_xyz, walking_rpy, ...): sets scene, behaviour and motion. Throws
-// std::invalid_argument listing the known names.
+// Named presets (walking_xyz, sitting_xyz, walking_rpy, ... and the harder ones of presets.cpp, e.g.
+// walking_xyz_hard, close_walkers): sets scene, people and motion (and, for the harder ones, their effects and
+// seconds). Throws std::invalid_argument listing the known names.
 void applyPreset(const std::string& name, SimOptions& options);
 std::vector<std::string> presetNames();
+// Switches on every effect of the harder presets (photo people with bodies and variety, realistic walks, Kinect
+// shadows / fattening / IR dropout, photo textures, people's motion blur); `on = false` switches them off.
+void setHardEffects(SimOptions& options, bool on);
 
 struct SimResult {
   std::size_t rgb_frames = 0, depth_frames = 0, groundtruth_poses = 0;
   int billboards = 0;
   double mean_coverage = 0, max_coverage = 0;  // share of the image covered by people
+  double share_frames_over_60 = 0;   // share of rgb frames where people cover >= 60 % of the image
+  double longest_over_60_s = 0;      // longest stretch of such frames (seconds, first to last stamp)
+  double first_frame_coverage = 0;   // people's coverage of the first rgb frame
+  double max_box_coverage = 0;       // the union of the people's boxes, as a share of the image: the largest
+  double longest_box_over_60_s = 0;  // and the longest stretch with boxes over 60 %
+  std::size_t photos_used = 0;       // photo textures in the scene's library
   double seconds_taken = 0;
   std::vector<std::string> notes;  // e.g. why no billboards were used
 };

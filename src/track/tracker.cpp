@@ -8,6 +8,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include "loop/keyframe_database.hpp"
+#include "loop/vocabulary.hpp"
+#include "match/bow_matcher.hpp"
 #include "match/line_matcher.hpp"
 #include "match/matcher.hpp"
 #include "optimize/pose_optimizer.hpp"
@@ -18,6 +21,7 @@ const char* toString(TrackingState s) {
   switch (s) {
     case TrackingState::NotInitialized: return "not_initialized";
     case TrackingState::Ok: return "ok";
+    case TrackingState::Weak: return "weak";
     case TrackingState::Lost: return "lost";
   }
   return "?";
@@ -28,31 +32,56 @@ Tracker::Tracker(Map& map, LocalMapper& mapper, const TrackingSettings& settings
     : map_(map), mapper_(mapper), settings_(settings), line_settings_(lines), line_optimisation_(line_optimisation) {}
 
 Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
+  // The whole of tracking reads one consistent map: optimisations write their results, and keyframes leave the
+  // graphs, only under this lock (docs/slam.md, "Who writes the map").
+  std::lock_guard<std::mutex> map_lock(map_.updateMutex());
   Frame& f = *frame;
   Result r;
-  bool ok = false;
+  bool ok = false, weak = false, predicted = false;
   point_line_run_ = f.mode == FeatureMode::PointLine ? point_line_run_ + 1 : 0;
   if (state_ == TrackingState::NotInitialized) {
     ok = initialize(f);
     r.keyframe = ok;
   } else {
-    if (last_) {  // points fused or culled since the last frame
-      for (auto& p : last_->points)
-        if (p && p->isBad()) p = p->replacement();
+    updateLastFrame();
+    const bool had_track = state_ == TrackingState::Ok || state_ == TrackingState::Weak;
+    bool matched = false;  // a pose from matches, before the local map decides whether it is good enough
+    if (had_track) matched = (velocity_ && trackWithMotionModel(f)) || trackReferenceKeyFrame(f);
+    if (!matched && state_ != TrackingState::Ok) {
+      matched = relocalise(f);
+      r.relocalised = matched;
     }
-    if (state_ == TrackingState::Ok) {
-      ok = (velocity_ && trackWithMotionModel(f)) || trackReferenceKeyFrame(f);
-    } else {
-      ok = relocalise(f);
-      r.relocalised = ok;
-    }
-    if (ok) {
+    if (matched) {
       r.inliers = trackLocalMap(f);
       const bool recently_relocalised = f.id < last_relocalisation_frame_ + 30 && relocalisations_ > 0;
       ok = r.inliers >= (recently_relocalised ? 50 : settings_.min_local_map_inliers);
     }
+    // Weak tracking: too few inliers, or no pose at all (people fill the view, a blurred frame), shortly after good
+    // tracking. The frame keeps a pose (its own when enough inliers support it, else the motion model's) and makes
+    // no keyframe; tracking is lost only when this lasts longer than weak_max_frames.
+    weak = !ok && had_track && last_ && weak_frames_ < settings_.weak_max_frames;
+    if (weak) {
+      ++weak_frames_;
+      const bool own_pose = matched && !r.relocalised && r.inliers >= settings_.weak_min_inliers;
+      predicted = !own_pose;
+      if (!own_pose) {
+        f.T_cw = velocity_ ? *velocity_ * last_->T_cw : last_->T_cw;
+        std::fill(f.points.begin(), f.points.end(), nullptr);
+        std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
+      } else if (last_->id + 1 == f.id) {
+        velocity_ = f.T_cw * last_->T_cw.inverse();
+      }
+      for (std::size_t i = 0; i < f.size(); ++i)
+        if (f.outlier[i]) f.points[i] = nullptr;
+      for (std::size_t i = 0; i < f.lines.size(); ++i)
+        if (f.line_outlier[i]) f.line_matches[i] = nullptr;
+      if (state_ == TrackingState::Ok) ++weak_events_;
+    }
     if (ok) {
-      if (last_) velocity_ = f.T_cw * last_->T_cw.inverse();
+      weak_frames_ = 0;
+      // A velocity only between consecutive frames: after a loss the last tracked frame is an older one.
+      if (last_ && last_->id + 1 == f.id) velocity_ = f.T_cw * last_->T_cw.inverse();
+      else velocity_.reset();
       if (needKeyFrame(f, r.inliers)) {
         createKeyFrame(f);
         r.keyframe = true;
@@ -65,8 +94,8 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
         r.line_inliers += l != nullptr;
         r.line_matched.push_back(l != nullptr);
       }
-    } else {
-      if (state_ == TrackingState::Ok) {
+    } else if (!weak) {
+      if (had_track) {
         ++lost_events_;
         int matched = 0;
         for (const auto& p : f.points) matched += p != nullptr;
@@ -78,27 +107,70 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
     }
   }
   if (ok) state_ = TrackingState::Ok;
+  else if (weak) state_ = TrackingState::Weak;
   else if (state_ != TrackingState::NotInitialized) state_ = TrackingState::Lost;
 
   TrackedFrameRecord rec;
   rec.timestamp = f.timestamp;
-  rec.tracked = ok;
-  if (ok && reference_) {
+  rec.tracked = ok || weak;
+  rec.weak = weak;
+  rec.predicted = predicted;
+  if (rec.tracked && reference_) {
     rec.reference = reference_.get();
     rec.T_c_ref = f.T_cw * reference_->poseInverse();
     f.reference = reference_;
   }
   records_.push_back(rec);
+  if (ok) interpolatePredictedRecords();
   spdlog::debug("frame {} ({:.3f}) {}: {} keypoints, {} lines, {} inliers ({} lines){}", f.id, f.timestamp,
                 toString(f.mode), f.size(), f.lines.size(), r.inliers, r.line_inliers, r.keyframe ? ", keyframe" : "");
   r.state = state_;
   r.T_cw = f.T_cw;
-  if (ok) last_ = std::move(frame);
+  if (rec.tracked) {
+    last_ = std::move(frame);
+    last_T_c_ref_ = rec.T_c_ref;
+  }
   return r;
+}
+
+void Tracker::interpolatePredictedRecords() {
+  // The motion model's poses of a weak stretch were the best guess while it lasted; once tracking is good again the
+  // stretch lies between two measured poses, and the trajectory takes the poses interpolated between them (by time:
+  // linear in position, slerp in rotation). Live outputs of those frames stayed the predictions.
+  const std::size_t end = records_.size() - 1;
+  std::size_t first = end;
+  while (first > 0 && records_[first - 1].predicted) --first;
+  if (first == end || first == 0 || !records_[first - 1].tracked || !records_[first - 1].reference) return;
+  const TrackedFrameRecord &a = records_[first - 1], &b = records_[end];
+  const Eigen::Isometry3d Ta = (a.T_c_ref * resolvedPose(a.reference)).inverse();  // camera-to-world
+  const Eigen::Isometry3d Tb = (b.T_c_ref * resolvedPose(b.reference)).inverse();
+  const Eigen::Quaterniond qa(Ta.linear()), qb(Tb.linear());
+  const Eigen::Isometry3d T_ref_w = resolvedPose(b.reference);
+  for (std::size_t k = first; k < end; ++k) {
+    const double s = b.timestamp > a.timestamp ? (records_[k].timestamp - a.timestamp) / (b.timestamp - a.timestamp) : 0;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = qa.slerp(s, qb).toRotationMatrix();
+    T.translation() = (1 - s) * Ta.translation() + s * Tb.translation();
+    records_[k].reference = b.reference;
+    records_[k].T_c_ref = T.inverse() * T_ref_w.inverse();
+    records_[k].predicted = false;
+  }
+}
+
+void Tracker::updateLastFrame() {
+  if (!last_) return;
+  for (auto& p : last_->points) {  // points fused or culled since the last frame
+    if (p && p->isBad()) p = p->replacement();
+    if (p && MapPoint::onMovingObject(*p)) p = nullptr;  // its culling is pending in local mapping
+  }
+  // Local BA (or a loop correction) may have moved the reference keyframe since: the last frame moves with it, as
+  // its trajectory entry does, so that the motion model predicts from where the map now puts it.
+  if (last_->reference) last_->T_cw = last_T_c_ref_ * resolvedPose(last_->reference.get());
 }
 
 void Tracker::createPointFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t i) {
   auto p = std::make_shared<MapPoint>(map_.nextMapPointId(), f.T_cw.inverse() * f.unprojectCamera(i), kf.get());
+  p->setColour(kf->colourAt(i));
   p->addObservation(kf.get(), i);
   kf->addMapPoint(p, i);
   p->updateDescriptor();
@@ -114,12 +186,12 @@ bool Tracker::initialize(Frame& f) {
   if (static_cast<int>(f.size()) < settings_.min_init_keypoints || with_depth < settings_.min_init_depth_keypoints)
     return false;
   f.T_cw = Eigen::Isometry3d::Identity();
+  computeBoW(f);
   auto kf = std::make_shared<KeyFrame>(map_.nextKeyFrameId(), f);
   for (std::size_t i = 0; i < f.size(); ++i)
     if (f.depth[i] > 0) createPointFromDepth(f, kf, i);
   for (std::size_t i = 0; i < f.lines.size(); ++i)
     if (f.lines[i].has_3d) createLineFromDepth(f, kf, i);
-  map_.addKeyFrame(kf);
   mapper_.insertKeyFrame(kf);
   reference_ = kf;
   local_keyframes_ = {kf.get()};
@@ -254,11 +326,7 @@ void Tracker::cullDynamicPoints(Frame& f) {
     const double z = (f.T_cw * p->position()).z();
     if (measured <= 0 || std::abs(measured - z) > 0.05 * z) continue;
     p->increaseDynamic();
-    if (p->dynamicCount() >= 3 && p->dynamicCount() > p->foundCount()) {
-      p->setBad();
-      map_.eraseMapPoint(p);
-      ++dynamic_culled_;
-    }
+    if (MapPoint::onMovingObject(*p)) mapper_.requestCull(p);
   }
 }
 
@@ -270,8 +338,8 @@ int Tracker::trackLocalMap(Frame& f) {
   for (const auto& p : f.points)
     if (p) matched.insert(p.get());
   std::vector<MapPointPtr> candidates;
-  for (const auto& p : local_points_)
-    if (!matched.count(p.get())) candidates.push_back(p);
+  for (const auto& p : local_points_)  // points on moving objects wait for local mapping to cull them
+    if (!matched.count(p.get()) && !MapPoint::onMovingObject(*p)) candidates.push_back(p);
   for (const auto& p : f.points)
     if (p) {
       p->increaseVisible();
@@ -349,6 +417,7 @@ bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
 }
 
 void Tracker::createKeyFrame(Frame& f) {
+  computeBoW(f);
   auto kf = std::make_shared<KeyFrame>(map_.nextKeyFrameId(), f);
   for (std::size_t i = 0; i < f.size(); ++i)
     if (f.points[i] && !f.outlier[i]) kf->addMapPoint(f.points[i], i);
@@ -373,7 +442,6 @@ void Tracker::createKeyFrame(Frame& f) {
     else if (lineMakesMapLine(f, i))
       createLineFromDepth(f, kf, i);
   }
-  map_.addKeyFrame(kf);
   mapper_.insertKeyFrame(kf);
   reference_ = kf;
   last_keyframe_frame_ = f.id;
@@ -395,65 +463,95 @@ void Tracker::createLineFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t i
   f.line_outlier[i] = 0;
 }
 
-bool Tracker::relocalise(Frame& f) {
+void Tracker::setPlaceRecognition(const Vocabulary* vocabulary, KeyFrameDatabase* database) {
+  vocabulary_ = vocabulary && !vocabulary->empty() ? vocabulary : nullptr;
+  keyframe_database_ = database;
+}
+
+void Tracker::computeBoW(Frame& f) const {
+  if (vocabulary_ && f.bow.empty()) vocabulary_->transform(f.descriptors, f.bow, f.bow_features, kDirectIndexLevel);
+}
+
+std::vector<KeyFramePtr> Tracker::bruteForceRelocalisationCandidates() const {
+  // The most recent keyframes and an even sample of the older ones.
   const auto kfs = map_.keyFrames();
-  if (kfs.empty()) return false;
-  // Candidates: the most recent keyframes and an even sample of the older ones.
-  std::vector<KeyFramePtr> candidates;
   const std::size_t n = settings_.relocalisation_candidates;
-  if (kfs.size() <= n) candidates = kfs;
-  else {
-    for (std::size_t k = 0; k < n / 2; ++k) candidates.push_back(kfs[kfs.size() - 1 - k]);
-    const double step = static_cast<double>(kfs.size() - n / 2) / (n - n / 2);
-    for (std::size_t k = 0; k < n - n / 2; ++k) candidates.push_back(kfs[static_cast<std::size_t>(k * step)]);
+  if (n == 0) return {};
+  if (kfs.size() <= n) return kfs;
+  std::vector<KeyFramePtr> candidates;
+  for (std::size_t k = 0; k < n / 2; ++k) candidates.push_back(kfs[kfs.size() - 1 - k]);
+  const double step = static_cast<double>(kfs.size() - n / 2) / (n - n / 2);
+  for (std::size_t k = 0; k < n - n / 2; ++k) candidates.push_back(kfs[static_cast<std::size_t>(k * step)]);
+  return candidates;
+}
+
+bool Tracker::relocalise(Frame& f) {
+  // With a vocabulary: the keyframes the database finds similar (ORB-SLAM's rules), matched through the direct
+  // index; without: a fixed sample of keyframes, matched exhaustively.
+  const bool bow = vocabulary_ && keyframe_database_;
+  std::vector<KeyFramePtr> candidates;
+  if (bow) {
+    computeBoW(f);
+    candidates = keyframe_database_->relocalisationCandidates(f.bow);
+  } else {
+    candidates = bruteForceRelocalisationCandidates();
   }
-  const PinholeCamera& c = f.sensor->camera;
   for (const auto& kf : candidates) {
+    if (kf->isBad()) continue;
     std::vector<MapPointPtr> matches;
-    if (matchByDescriptor(*kf, f, 0.75, matches) < 15) continue;
-    std::vector<cv::Point3f> obj;
-    std::vector<cv::Point2f> img;
-    std::vector<std::size_t> idx;
-    for (std::size_t i = 0; i < f.size(); ++i)
-      if (matches[i]) {
-        const Eigen::Vector3d p = matches[i]->position();
-        obj.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
-        img.push_back(f.keys[i].pt);
-        idx.push_back(i);
-      }
-    cv::Mat rvec, tvec;
-    std::vector<int> inl;
-    if (!cv::solvePnPRansac(obj, img, c.cameraMatrix(), cv::noArray(), rvec, tvec, false, 300, 4.0f, 0.99, inl) ||
-        inl.size() < 10)
-      continue;
-    cv::Mat R;
-    cv::Rodrigues(rvec, R);
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) T.linear()(a, b) = R.at<double>(a, b);
-      T.translation()[a] = tvec.at<double>(a);
-    }
-    f.T_cw = T;
-    std::fill(f.points.begin(), f.points.end(), nullptr);
-    for (int k : inl) f.points[idx[k]] = matches[idx[k]];
-    int good = optimizePose(f);
-    if (good < 10) continue;
-    discardOutliers(f);
-    if (good < 50) {
-      std::vector<char> already(f.size(), 0);
-      for (std::size_t i = 0; i < f.size(); ++i) already[i] = f.points[i] != nullptr;
-      matchByProjection(f, *kf, already, 10.0, 100);
-      good = optimizePose(f);
-      discardOutliers(f);
-    }
-    if (good >= 50) {
-      reference_ = kf;
-      last_relocalisation_frame_ = f.id;
-      ++relocalisations_;
-      return true;
-    }
+    const int n = bow ? searchByBoW(*kf, f, 0.75, matches) : matchByDescriptor(*kf, f, 0.75, matches);
+    if (n < 15 || !relocaliseFromMatches(f, *kf, matches)) continue;
+    reference_ = kf;
+    last_relocalisation_frame_ = f.id;
+    ++relocalisations_;
+    return true;
   }
   return false;
+}
+
+bool Tracker::relocaliseFromMatches(Frame& f, const KeyFrame& kf, const std::vector<MapPointPtr>& matches) {
+  std::vector<cv::Point3f> obj;
+  std::vector<cv::Point2f> img;
+  std::vector<std::size_t> idx;
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (matches[i]) {
+      const Eigen::Vector3d p = matches[i]->position();
+      obj.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+      img.push_back(f.keys[i].pt);
+      idx.push_back(i);
+    }
+  cv::Mat rvec, tvec;
+  std::vector<int> inl;
+  const PinholeCamera& c = f.sensor->camera;
+  if (!cv::solvePnPRansac(obj, img, c.cameraMatrix(), cv::noArray(), rvec, tvec, false, 300, 4.0f, 0.99, inl) ||
+      inl.size() < 10)
+    return false;
+  cv::Mat R;
+  cv::Rodrigues(rvec, R);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) T.linear()(a, b) = R.at<double>(a, b);
+    T.translation()[a] = tvec.at<double>(a);
+  }
+  f.T_cw = T;
+  std::fill(f.points.begin(), f.points.end(), nullptr);
+  for (int k : inl) f.points[idx[k]] = matches[idx[k]];
+  int good = optimizePose(f);
+  if (good < 10) return false;
+  discardOutliers(f);
+  auto matched = [&] {
+    std::vector<char> already(f.size(), 0);
+    for (std::size_t i = 0; i < f.size(); ++i) already[i] = f.points[i] != nullptr;
+    return already;
+  };
+  // Too few inliers: more of the keyframe's points by projection with the pose found, wide then narrow (ORB-SLAM's
+  // 10 px / 100 bits, then 3 px / 64 bits once the pose is better).
+  if (good < 50 && matchByProjection(f, kf, matched(), 10.0, 100) + good >= 50) {
+    good = optimizePose(f);
+    if (good > 30 && good < 50 && matchByProjection(f, kf, matched(), 3.0, 64) + good >= 50) good = optimizePose(f);
+    discardOutliers(f);
+  }
+  return good >= 50;
 }
 
 }  // namespace ilslam

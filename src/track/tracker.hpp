@@ -13,7 +13,11 @@
 
 namespace ilslam {
 
-enum class TrackingState { NotInitialized, Ok, Lost };
+class Vocabulary;
+class KeyFrameDatabase;
+
+// Weak: the frame has a pose, but from few inliers or the motion model alone (recently lost, as ORB-SLAM3 says).
+enum class TrackingState { NotInitialized, Ok, Weak, Lost };
 const char* toString(TrackingState s);
 
 struct TrackingSettings {
@@ -21,16 +25,25 @@ struct TrackingSettings {
   int min_init_depth_keypoints = 150;
   int max_frames_between_keyframes = 30;
   int min_local_map_inliers = 30;    // tracking succeeds with at least this many inliers (50 after relocalising)
+  // Below that, shortly after good tracking, tracking is weak: the frame keeps its own pose with at least
+  // weak_min_inliers inliers, else the motion model's, for at most weak_max_frames frames (1 s at 30 Hz) in a row.
+  int weak_min_inliers = 12;
+  int weak_max_frames = 30;
   double local_map_radius = 3.0;     // search radius factor for local map points (ORB-SLAM uses 3 for RGB-D)
   std::size_t relocalisation_candidates = 40;
   int close_points_created = 100;    // at least this many depth points per new keyframe
+  // Threaded mode: tracking waits after a new keyframe while more than this many wait for local mapping, so that
+  // accuracy does not depend on the machine's speed (a slow machine would otherwise skip keyframes and BA).
+  std::size_t max_queued_keyframes = 1;
 };
 
 struct TrackedFrameRecord {
   double timestamp = 0;
   KeyFrame* reference = nullptr;       // pose stored relative to it, so later map corrections move the frame too
   Eigen::Isometry3d T_c_ref = Eigen::Isometry3d::Identity();
-  bool tracked = false;
+  bool tracked = false;  // the frame has a pose
+  bool weak = false;     // ... from weak tracking (TrackingState::Weak)
+  bool predicted = false;  // ... predicted by the motion model alone (until tracking recovers and interpolates it)
 };
 
 class Tracker {
@@ -53,14 +66,32 @@ class Tracker {
   TrackingState state() const { return state_; }
   const std::vector<TrackedFrameRecord>& records() const { return records_; }
   int lostEvents() const { return lost_events_; }
-  int dynamicPointsCulled() const { return dynamic_culled_; }
+  int weakEvents() const { return weak_events_; }  // times good tracking became weak
+  // The constant-velocity motion into the last tracked frame (none after a loss or a relocalisation).
+  const std::optional<Eigen::Isometry3d>& velocity() const { return velocity_; }
+  // Re-anchors the last frame to its reference keyframe's current pose (ORB-SLAM's UpdateLastFrame); track() calls
+  // it first. Public for tests.
+  void updateLastFrame();
+  const Frame* lastFrame() const { return last_.get(); }
   int relocalisations() const { return relocalisations_; }
+  // Bag-of-words place recognition: new keyframes get their BoW vectors and join the database, and relocalise()
+  // takes its candidates from it (without: descriptor matching against `relocalisation_candidates` keyframes).
+  // Both must outlive the tracker; call before the first frame.
+  void setPlaceRecognition(const Vocabulary* vocabulary, KeyFrameDatabase* database);
 
  private:
   bool initialize(Frame& f);
   bool trackWithMotionModel(Frame& f);
   bool trackReferenceKeyFrame(Frame& f);
   bool relocalise(Frame& f);
+  std::vector<KeyFramePtr> bruteForceRelocalisationCandidates() const;  // without a vocabulary
+  // The frame's pose from its matches with a keyframe's points: PnP-RANSAC, pose optimisation, guided search by
+  // projection in the keyframe and again optimisation (ORB-SLAM's); true with at least 50 inliers.
+  bool relocaliseFromMatches(Frame& f, const KeyFrame& kf, const std::vector<MapPointPtr>& matches);
+  void computeBoW(Frame& f) const;  // bag of words and direct index, when there is a vocabulary
+  // After a weak stretch ends in good tracking: its predicted poses become the interpolation between the measured
+  // poses before and after it.
+  void interpolatePredictedRecords();
   int trackLocalMap(Frame& f);
   void updateLocalMap(Frame& f);
   // inliers: points and lines of the final pose (at least 16 for a keyframe); the ratio tests count points only.
@@ -79,6 +110,8 @@ class Tracker {
 
   Map& map_;
   LocalMapper& mapper_;
+  const Vocabulary* vocabulary_ = nullptr;
+  KeyFrameDatabase* keyframe_database_ = nullptr;
   TrackingSettings settings_;
   LineSettings line_settings_;
   LineOptimisation line_optimisation_;
@@ -91,7 +124,9 @@ class Tracker {
   std::optional<Eigen::Isometry3d> velocity_;
   std::uint64_t last_keyframe_frame_ = 0, last_relocalisation_frame_ = 0;
   std::vector<TrackedFrameRecord> records_;
-  int lost_events_ = 0, relocalisations_ = 0, dynamic_culled_ = 0;
+  Eigen::Isometry3d last_T_c_ref_ = Eigen::Isometry3d::Identity();  // the last frame relative to its reference
+  int lost_events_ = 0, relocalisations_ = 0, weak_events_ = 0;
+  int weak_frames_ = 0;  // consecutive weak frames up to the current one
   int point_line_run_ = 0;  // consecutive Point-Line frames up to the current one
   void cullDynamicPoints(Frame& f);
 };

@@ -1,0 +1,16 @@
+#pragma once
+// The camera that `ilslam sim` recorded in a sequence's meta.json (`settings.camera`: name, width, height, fx, fy,
+// cx, cy, depth_factor), so that `ilslam run --camera auto` uses the intrinsics the sequence was rendered with.
+#include <filesystem>
+#include <optional>
+
+#include "io/camera.hpp"
+
+namespace ilslam {
+
+// nullopt when the file has no `settings.camera` map (e.g. another tool's meta.json). Throws InputError naming
+// the file (and the line, for a parse error) when it is not JSON, a value has the wrong type or the camera is
+// invalid (not positive, not finite, width beyond int).
+std::optional<PinholeCamera> readSimMetaCamera(const std::filesystem::path& meta);
+
+}  // namespace ilslam

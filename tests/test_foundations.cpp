@@ -1,0 +1,183 @@
+// Thread and ownership discipline of the SLAM core (docs/slam.md, "Who writes the map"): tracking under the map's
+// update lock, the last frame re-anchored to its reference keyframe, map maintenance only in local mapping, one
+// insertion of each keyframe, and buffers of the caller never kept.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <future>
+#include <opencv2/imgproc.hpp>
+
+#include "dynamic/detections_file.hpp"
+#include "dynamic/dynamic_filter.hpp"
+#include "helpers/sensor.hpp"
+#include "helpers/temp_dir.hpp"
+#include "ilslam/system.hpp"
+#include "io/tum_dataset.hpp"
+#include "map/map.hpp"
+#include "mapping/local_mapper.hpp"
+#include "sim/sequence.hpp"
+#include "track/tracker.hpp"
+
+using namespace ilslam;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path& staticSequence() {
+  static test::TempDir dir;
+  static bool done = false;
+  if (!done) {
+    sim::SimOptions o;
+    sim::applyPreset("static_xyz", o);
+    o.seconds = 2.0;
+    sim::renderSequence(o, dir.path());
+    done = true;
+  }
+  return dir.path();
+}
+
+// A tracker on its own map, local mapping inline (processQueued), fed frames of the static sequence.
+struct TrackerRig {
+  SensorModel sensor = test::fr3Sensor();
+  OrbExtractor orb;
+  Map map;
+  LocalMapper mapper{map, MappingSettings{}, false};
+  Tracker tracker{map, mapper, TrackingSettings{}};
+  TumDataset ds = TumDataset::open(staticSequence());
+
+  std::unique_ptr<Frame> frame(std::size_t i, std::uint64_t id) {
+    const RgbdFrame f = ds.load(i);
+    cv::Mat gray;
+    cv::cvtColor(f.rgb, gray, cv::COLOR_BGR2GRAY);
+    return std::make_unique<Frame>(id, f.timestamp, gray, f.depth, cv::Mat(), orb, &sensor);
+  }
+};
+
+}  // namespace
+
+TEST(Foundations, TrackingHoldsTheMapUpdateLockForTheWholeFrame) {
+  TrackerRig rig;
+  ASSERT_EQ(rig.tracker.track(rig.frame(0, 0)).state, TrackingState::Ok);
+  rig.mapper.processQueued();
+  // While another thread (an optimisation writing its result) holds the lock, tracking must wait for it.
+  std::unique_lock<std::mutex> held(rig.map.updateMutex());
+  auto next = rig.frame(1, 1);
+  auto tracking = std::async(std::launch::async, [&] { return rig.tracker.track(std::move(next)); });
+  EXPECT_EQ(tracking.wait_for(std::chrono::milliseconds(300)), std::future_status::timeout)
+      << "tracking ran while the map was being written";
+  held.unlock();
+  EXPECT_EQ(tracking.get().state, TrackingState::Ok);
+}
+
+TEST(Foundations, LastFrameFollowsItsReferenceKeyFrameWhenTheMapIsCorrected) {
+  TrackerRig rig;
+  std::uint64_t id = 0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    ASSERT_EQ(rig.tracker.track(rig.frame(i, id++)).state, TrackingState::Ok);
+    rig.mapper.processQueued();
+  }
+  // A correction (as a loop closure or a BA makes) moves the whole map by 20 cm: keyframes and points alike.
+  Eigen::Isometry3d G = Eigen::Isometry3d::Identity();
+  G.translation() = Eigen::Vector3d(0.2, 0.0, -0.1);
+  {
+    std::lock_guard<std::mutex> lock(rig.map.updateMutex());
+    for (const auto& kf : rig.map.keyFrames()) kf->setPose(kf->pose() * G.inverse());
+    for (const auto& p : rig.map.mapPoints()) p->setPosition(G * p->position());
+  }
+  ASSERT_EQ(rig.tracker.track(rig.frame(4, id++)).state, TrackingState::Ok);
+  // The camera moved a few millimetres between the frames: the velocity must say so, not the map's correction.
+  ASSERT_TRUE(rig.tracker.velocity().has_value());
+  EXPECT_LT(rig.tracker.velocity()->translation().norm(), 0.03);
+}
+
+TEST(Foundations, PointsOnMovingObjectsAreCulledByLocalMappingNotByTracking) {
+  TrackerRig rig;
+  ASSERT_EQ(rig.tracker.track(rig.frame(0, 0)).state, TrackingState::Ok);
+  rig.mapper.processQueued();
+  auto p = rig.map.mapPoints().front();
+  for (int k = 0; k < 3; ++k) p->increaseDynamic();
+  ASSERT_TRUE(MapPoint::onMovingObject(*p));
+  rig.mapper.requestCull(p);
+  EXPECT_FALSE(p->isBad()) << "the request alone must not change the map";
+  // The next keyframe's processing culls it.
+  std::uint64_t id = 1;
+  for (std::size_t i = 1; i < rig.ds.size() && rig.mapper.stats().keyframes_processed < 2; ++i) {
+    rig.tracker.track(rig.frame(i, id++));
+    rig.mapper.processQueued();
+  }
+  ASSERT_GE(rig.mapper.stats().keyframes_processed, 2u);
+  EXPECT_TRUE(p->isBad());
+  EXPECT_EQ(rig.mapper.stats().points_culled_dynamic, 1u);
+}
+
+TEST(Foundations, KeyFramesEnterTheMapOnceThroughLocalMapping) {
+  TrackerRig rig;
+  ASSERT_EQ(rig.tracker.track(rig.frame(0, 0)).state, TrackingState::Ok);
+  EXPECT_EQ(rig.map.keyFrameCount(), 0u) << "tracking inserted the keyframe itself";
+  rig.mapper.processQueued();
+  EXPECT_EQ(rig.map.keyFrameCount(), 1u);
+  EXPECT_THROW(rig.map.addKeyFrame(rig.map.keyFrames().front()), std::logic_error);
+}
+
+TEST(Foundations, CallerMayReuseItsImageBuffers) {
+  // Dynamic removal on with the sim's boxes of two walkers (the epipolar and reprojection checks read the previous
+  // frame's depth and image): the same frames given in fresh images and in one reused buffer, overwritten after
+  // each call as a camera driver's decode buffer is, must give the same trajectory bit for bit.
+  static test::TempDir dir;
+  sim::SimOptions o;
+  sim::applyPreset("walking_xyz", o);
+  o.seconds = 1.5;
+  sim::renderSequence(o, dir.path());
+  const auto ds = TumDataset::open(dir.path());
+  const DetectionsFile boxes = DetectionsFile::read(dir.path() / "detections.txt");
+  auto run = [&](bool reuse) {
+    SystemSettings s;
+    s.deterministic = true;
+    System system(s);
+    cv::Mat rgb_buffers[2], depth_buffers[2];  // a driver's double buffer: each reused two frames later
+    for (std::size_t i = 0; i < ds.size(); ++i) {
+      const RgbdFrame f = ds.load(i);
+      const auto dets = boxes.at(f.timestamp);
+      FrameInput in;
+      in.detections = &dets;
+      if (!reuse) {
+        system.track(f.rgb, f.depth, f.timestamp, in);
+        continue;
+      }
+      cv::Mat &rgb = rgb_buffers[i % 2], &depth = depth_buffers[i % 2];
+      f.rgb.copyTo(rgb);
+      f.depth.copyTo(depth);
+      system.track(rgb, depth, f.timestamp, in);
+      rgb.setTo(cv::Scalar(0, 0, 0));  // the driver starts decoding into it again
+      depth.setTo(cv::Scalar(0));
+    }
+    system.shutdown();
+    return system.cameraTrajectory();
+  };
+  const Trajectory fresh = run(false), reused = run(true);
+  ASSERT_EQ(fresh.size(), reused.size());
+  ASSERT_GT(fresh.size(), 35u);
+  for (std::size_t i = 0; i < fresh.size(); ++i) EXPECT_EQ(fresh[i].translation, reused[i].translation) << i;
+}
+
+TEST(Foundations, ReprojectionCheckReadsThePreviousMaskOnlyInsideIt) {
+  // The previous mask is a view into a larger image whose row below the view is all dynamic: a lookup that rounds
+  // a flow position of 479.6 to row 480 reads that row and takes every point for dynamic.
+  cv::Mat big(481, 640, CV_8U, cv::Scalar(0));
+  big.row(480).setTo(255);
+  const cv::Mat prev_mask = big.rowRange(0, 480);
+  const cv::Mat prev_depth(482, 640, CV_32F, cv::Scalar(2.0f));
+  const PinholeCamera cam = tumCameraPreset("fr3");
+  std::vector<cv::KeyPoint> kps;
+  FlowTracks flow;
+  for (int k = 0; k < 40; ++k) {
+    const float x = 20.0f + 15.0f * k;
+    kps.emplace_back(cv::Point2f(x, 479.6f), 7.0f);
+    flow.prev.emplace_back(x, 479.6f);
+    flow.valid.push_back(1);
+  }
+  std::vector<char> keep(kps.size(), 1);
+  const ReprojectionResult r =
+      reprojectionCheck(flow, prev_depth, prev_mask, cam.cameraMatrix(), cv::Mat(), kps, keep, DynamicSettings{});
+  EXPECT_EQ(r.matches, 40) << "points outside the previous mask's rows were taken for dynamic";
+}

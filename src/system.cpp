@@ -257,6 +257,9 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
           if (with_camera[r]) released.push_back(held_moving[r]);
         if (!released.empty()) {
           detection_memory_.release(released);
+          // The frame's detections as given to the removal, released ones included: fed back as input (a
+          // detections file), they give the same frame.
+          if (settings_.collect_removal_details) out.detections = dets;
           std::erase_if(dets, [&](const Detection& d) {
             return std::any_of(released.begin(), released.end(), [&](const Detection& r) { return r.box == d.box; });
           });
@@ -296,7 +299,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
     prev_mask_ = mask.data == input.dynamic_mask.data ? mask.clone() : mask;
     prev_depth_ = depth.clone();
   }
-  if (settings_.collect_removal_details) out.detections = dets;
+  if (settings_.collect_removal_details && out.detections.empty()) out.detections = dets;
   if (settings_.collect_removal_details) out.dynamic_mask = mask;
   out.keypoints = static_cast<int>(raw.size());
   if (settings_.collect_removal_details) {

@@ -10,6 +10,7 @@
 #include "dynamic/detections_file.hpp"
 #include "dynamic/dynamic_filter.hpp"
 #include "helpers/sensor.hpp"
+#include "helpers/rendered_sequence.hpp"
 #include "helpers/temp_dir.hpp"
 #include "ilslam/system.hpp"
 #include "io/tum_dataset.hpp"
@@ -23,18 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path& staticSequence() {
-  static test::TempDir dir;
-  static bool done = false;
-  if (!done) {
-    sim::SimOptions o;
-    sim::applyPreset("static_xyz", o);
-    o.seconds = 2.0;
-    sim::renderSequence(o, dir.path());
-    done = true;
-  }
-  return dir.path();
-}
+const fs::path& staticSequence() { return test::renderedSequence("static_xyz", 2.0); }
 
 // A tracker on its own map, local mapping inline (processQueued), fed frames of the static sequence.
 struct TrackerRig {

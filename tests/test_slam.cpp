@@ -11,6 +11,7 @@
 #include "eval/ate.hpp"
 #include "feature/orb_extractor.hpp"
 #include "helpers/sensor.hpp"
+#include "helpers/rendered_sequence.hpp"
 #include "helpers/temp_dir.hpp"
 #include "ilslam/system.hpp"
 #include "io/trajectory_io.hpp"
@@ -38,18 +39,7 @@ Eigen::Isometry3d somePose() {
 }
 
 // A sequence rendered once for the tests that need real images.
-const fs::path& staticSequence() {
-  static test::TempDir dir;
-  static bool done = false;
-  if (!done) {
-    sim::SimOptions o;
-    sim::applyPreset("static_xyz", o);
-    o.seconds = 3.0;
-    sim::renderSequence(o, dir.path());
-    done = true;
-  }
-  return dir.path();
-}
+const fs::path& staticSequence() { return test::renderedSequence("static_xyz", 3.0); }
 
 }  // namespace
 

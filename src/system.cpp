@@ -193,6 +193,10 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
     // re-extract less and keep fewer static keypoints).
     cv::Mat box_mask;
     DynamicSettings region = dyn;
+    // The regions of the detections, refined by depth when set (box_mask: the same detections' whole boxes).
+    auto regionMask = [&](const std::vector<Detection>& d, const cv::Mat& boxes) {
+      return region.box_depth_margin_m > 0 ? dynamicRegionMask(d, bgr.size(), region, depth) : boxes;
+    };
     if (!input.dynamic_mask.empty()) {
       mask = box_mask = input.dynamic_mask;
     } else {
@@ -209,7 +213,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
       }
       dets = detection_memory_.update(dets, flow, raw, dyn);
       box_mask = dynamicRegionMask(dets, bgr.size(), region);
-      mask = region.box_depth_margin_m > 0 ? dynamicRegionMask(dets, bgr.size(), region, depth) : box_mask;
+      mask = regionMask(dets, box_mask);
     }
     auto removeInRegions = [&] {
       in_region.assign(raw.size(), 0);
@@ -263,8 +267,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
           std::erase_if(dets, [&](const Detection& d) {
             return std::any_of(released.begin(), released.end(), [&](const Detection& r) { return r.box == d.box; });
           });
-          mask = region.box_depth_margin_m > 0 ? dynamicRegionMask(dets, bgr.size(), region, depth)
-                                               : dynamicRegionMask(dets, bgr.size(), region);
+          mask = regionMask(dets, dynamicRegionMask(dets, bgr.size(), region));
           for (std::size_t i = 0; i < raw.size(); ++i)
             if (in_region[i] && consistent[i] && !inMask(mask, raw[i].pt))
               keep[i] = 1, in_region[i] = 0, --out.removed_by_regions;

@@ -36,11 +36,6 @@ SimOptions shortOptions(const std::string& preset, double seconds) {
   return o;
 }
 
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 // Pose of the camera at a stamp, from the ground truth written with the sequence.
 Eigen::Isometry3d gtPose(const Trajectory& gt, double t) { return interpolate(gt, t); }
 
@@ -58,7 +53,7 @@ TEST(Sim, WritesExactTumLayout) {
   const auto f = ds.load(ds.size() / 2);
   EXPECT_EQ(f.rgb.size(), cv::Size(640, 480));
   EXPECT_GT(cv::countNonZero(f.depth > 0), 640 * 480 / 2);
-  const std::string rgb = readFile(dir.path() / "rgb.txt");
+  const std::string rgb = test::readFile(dir.path() / "rgb.txt");
   EXPECT_EQ(rgb.rfind("# color images\n# file: '", 0), 0u);
   EXPECT_NE(rgb.find("\n# timestamp filename\n"), std::string::npos);
   // Ground truth at 100 Hz spanning all frames.
@@ -78,20 +73,13 @@ TEST(Sim, IsDeterministicWhateverTheThreadCount) {
   renderSequence(o, a.path());
   o.threads = 2;
   renderSequence(o, b.path());
-  std::size_t files = 0;
-  for (const auto& e : fs::recursive_directory_iterator(a.path())) {
-    if (!e.is_regular_file()) continue;
-    const auto rel = fs::relative(e.path(), a.path());
-    ASSERT_TRUE(fs::exists(b.path() / rel)) << rel;
-    EXPECT_EQ(readFile(e.path()), readFile(b.path() / rel)) << rel;
-    ++files;
-  }
+  const std::size_t files = test::expectSameFiles(a.path(), b.path());
   EXPECT_GT(files, 30u);
   // A different seed changes the sequence.
   test::TempDir c;
   o.seed = 2;
   renderSequence(o, c.path());
-  EXPECT_NE(readFile(a.path() / "groundtruth.txt"), readFile(c.path() / "groundtruth.txt"));
+  EXPECT_NE(test::readFile(a.path() / "groundtruth.txt"), test::readFile(c.path() / "groundtruth.txt"));
 }
 
 TEST(Sim, StaticPixelsWarpIntoNeighboursWithSmallPhotometricError) {

@@ -46,11 +46,6 @@ SimOptions hardOptions(const std::string& preset, double seconds) {
 
 bool haveShared() { return !test::sharedDir().empty() && fs::exists(test::sharedDir() / "models"); }
 
-std::string readFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 cv::Mat mask(const fs::path& dir, const TumDataset& ds, std::size_t k) {
   return cv::imread((dir / "masks" / ds.record(k).rgb.filename()).string(), cv::IMREAD_UNCHANGED);
 }
@@ -267,7 +262,7 @@ TEST(SimHard, HardPresetsFollowTheRealTumPathAndClock) {
   renderSequence(o, dir.path());
   const auto ds = TumDataset::open(dir.path());
   EXPECT_NEAR(ds.record(0).rgb_stamp, 1341846313.654184, 1e-6);  // the real clock of fr3/walking_xyz
-  const auto meta = nlohmann::json::parse(readFile(dir.path() / "meta.json"));
+  const auto meta = nlohmann::json::parse(test::readFile(dir.path() / "meta.json"));
   EXPECT_NE(meta["settings"]["trajectory"].get<std::string>().find("walking_xyz"), std::string::npos);
   // Without the reference: the synthetic path, and a note saying so.
   test::TempDir dir2;
@@ -285,13 +280,6 @@ TEST(SimHard, SameArgumentsGiveByteIdenticalFiles) {
   renderSequence(o, a.path());
   o.threads = 2;
   renderSequence(o, b.path());
-  std::size_t files = 0;
-  for (const auto& e : fs::recursive_directory_iterator(a.path())) {
-    if (!e.is_regular_file()) continue;
-    const auto rel = fs::relative(e.path(), a.path());
-    ASSERT_TRUE(fs::exists(b.path() / rel)) << rel;
-    EXPECT_EQ(readFile(e.path()), readFile(b.path() / rel)) << rel;
-    ++files;
-  }
+  const std::size_t files = test::expectSameFiles(a.path(), b.path());
   EXPECT_GT(files, 20u);
 }

@@ -1,5 +1,7 @@
 #include "helpers/temp_dir.hpp"
 
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -60,6 +62,26 @@ int runCommand(const std::string& command, std::string& output, bool merge_stder
   while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) output.append(buf.data(), n);
   const int status = pclose(pipe);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string readFile(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+std::size_t expectSameFiles(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::size_t files = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(a)) {
+    if (!e.is_regular_file()) continue;
+    const auto rel = std::filesystem::relative(e.path(), a);
+    if (!std::filesystem::exists(b / rel)) {
+      ADD_FAILURE() << rel << " missing in " << b;
+      continue;
+    }
+    EXPECT_EQ(readFile(e.path()), readFile(b / rel)) << rel;
+    ++files;
+  }
+  return files;
 }
 
 }  // namespace ilslam::test

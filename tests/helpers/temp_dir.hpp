@@ -24,6 +24,11 @@ std::filesystem::path sharedDir();
 // A detector model of ../shared/models by file name; empty when it is not there.
 std::filesystem::path sharedModel(const std::string& name);
 
+// The whole content of a file (empty when it cannot be read).
+std::string readFile(const std::filesystem::path& p);
+// Expects every file below `a` to exist below `b` with the same bytes; returns how many files were compared.
+std::size_t expectSameFiles(const std::filesystem::path& a, const std::filesystem::path& b);
+
 // Runs a shell command, returns its exit status and fills `output` with stdout (stderr when merge_stderr).
 int runCommand(const std::string& command, std::string& output, bool merge_stderr = false);
 

@@ -39,6 +39,7 @@ KeyFrame::KeyFrame(std::uint64_t id_, const Frame& f)
       dynamic_fraction(dynamicFraction(f)), T_cw_(f.T_cw),
       points_(f.keys.size()), map_lines_(f.lines.size()) {
   grid_.build(keys, *sensor);
+  anchor_ = id == 0;
 }
 
 Eigen::Isometry3d KeyFrame::pose() const {
@@ -220,7 +221,7 @@ void KeyFrame::setBad() {
   KeyFrame* parent;
   {
     std::lock_guard<std::mutex> l(graph_mutex_);
-    if (id == 0 || bad_) return;  // the first keyframe anchors the map
+    if (isAnchor() || bad_) return;  // the first keyframe of a map anchors it
     if (not_erase_) {
       to_erase_ = true;
       return;

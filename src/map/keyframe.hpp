@@ -2,6 +2,7 @@
 // A keyframe: a frame kept in the map, with its observations, its covisibility links (how many map points it
 // shares with each other keyframe) and its place in the spanning tree.
 #include <Eigen/Geometry>
+#include <atomic>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -44,6 +45,14 @@ class KeyFrame {
   // dynamic mask's area. Loop closing ignores keyframes that were mostly dynamic.
   const float dynamic_fraction;
   cv::Vec3b colourAt(std::size_t index) const { return index < colours.size() ? colours[index] : cv::Vec3b(128, 128, 128); }
+
+  // The map of the atlas the keyframe belongs to (tracking starts a new map when it is lost; a merge moves a map's
+  // keyframes into the older one), and whether it anchors its map: the first keyframe of every map is never culled
+  // and stays fixed in bundle adjustment until its map is merged into another.
+  int mapId() const { return map_id_.load(); }
+  void setMapId(int id) { map_id_.store(id); }
+  bool isAnchor() const { return anchor_.load(); }
+  void setAnchor(bool v) { anchor_.store(v); }
 
   Eigen::Isometry3d pose() const;  // T_cw
   Eigen::Isometry3d poseInverse() const;
@@ -101,6 +110,8 @@ class KeyFrame {
   KeyFrame* parent_ = nullptr;
   std::set<KeyFrame*, KeyFrameIdLess> children_;
   bool bad_ = false, not_erase_ = false, to_erase_ = false;
+  std::atomic<int> map_id_{0};
+  std::atomic<bool> anchor_{false};
   Eigen::Isometry3d T_cp_ = Eigen::Isometry3d::Identity();
 };
 

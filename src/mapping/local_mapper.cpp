@@ -382,7 +382,7 @@ void LocalMapper::cullKeyFrames(const KeyFramePtr& kf) {
   // other keyframes.
   std::size_t culled = 0;
   for (KeyFrame* k : kf->covisible()) {
-    if (k->id == 0 || k->isBad()) continue;
+    if (k->isAnchor() || k->isBad()) continue;
     const auto points = k->mapPoints();
     int total = 0, redundant = 0;
     for (std::size_t i = 0; i < points.size(); ++i) {

@@ -142,7 +142,7 @@ BundleResult runBundleAdjustment(const BundleProblem& bp, Map& map, const std::a
   if (obs.empty()) return result;
   for (KeyFrame* kf : bp.fixed_keyframes) problem.SetParameterBlockConstant(poses[kf].data());
   for (KeyFrame* kf : bp.free_keyframes)
-    if (kf->id == 0) problem.SetParameterBlockConstant(poses[kf].data());  // the map's anchor
+    if (kf->isAnchor()) problem.SetParameterBlockConstant(poses[kf].data());  // its map's anchor
 
   AbortCallback callback(abort);
   ceres::Solver::Options opt;

@@ -59,12 +59,13 @@ void addBenchCommand(CLI::App& app) {
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("--suite", a->suite,
-                  "paper (default), quick, validation, dynamic, or a suite file (YAML, docs/benchmarks.md)");
+                  "paper (default), quick, validation, dynamic, backend, false_loops, or a suite file (YAML, "
+                  "docs/benchmarks.md)");
   cmd->add_option("--dataset", a->datasets, "TUM-layout folders to add (alone: the paper suite's methods on them)")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--methods", a->methods,
                   "comma-separated methods instead of the suite's: its own names or orbslam3, o3l, never, always, "
-                  "aware, paper, oracle");
+                  "aware, paper, oracle, no-loop");
   cmd->add_option("--sequences", a->sequences, "comma-separated sequence names: only these of the suite");
   cmd->add_option("--runs", a->runs, "runs per cell (default: the suite's)")->check(CLI::Range(1, 1000));
   auto* threaded = cmd->add_flag("--threaded", a->threaded, "threaded runs, as users run them");

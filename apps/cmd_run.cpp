@@ -59,6 +59,12 @@ void addRunCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--save-masks", o->save_masks, "write each frame's dynamic mask to OUT/masks/ (named like rgb/)");
+  cmd->add_option("--save-map", o->save_map, "write the map to FILE after the run, an interrupted one too (docs/slam.md)");
+  auto* load_map = cmd->add_option("--load-map", o->load_map,
+                                   "start from a saved map: relocalise in it, then go on mapping into it");
+  cmd->add_flag("--localization-only", o->localization_only,
+                "with --load-map: track against the loaded map without changing it (no keyframes, no points)")
+      ->needs(load_map);
   cmd->callback([o, out, report] {
     // An empty --out would mean "write nothing" to runDataset: a run whose results go nowhere is a mistake.
     if (out->empty()) throw std::invalid_argument("--out: the results folder must not be empty");

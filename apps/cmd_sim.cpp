@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -47,6 +48,8 @@ void addSimCommand(CLI::App& app) {
     bool hard = false;
     std::vector<std::string> textures;
     std::string tum_reference;
+    std::vector<std::string> kidnaps;
+    bool no_kidnap = false;
   };
   auto a = std::make_shared<Args>();
   const std::string presets = [] {
@@ -56,7 +59,7 @@ void addSimCommand(CLI::App& app) {
   }();
   cmd->add_option("--out", a->out, "output folder (created)")->required();
   cmd->add_option("--preset", a->preset, "named preset: " + presets);
-  auto* scene_opt = cmd->add_option("--scene", a->o.scene, "office, lowtex, lab or corridor")->capture_default_str();
+  auto* scene_opt = cmd->add_option("--scene", a->o.scene, "office, lowtex, lab, corridor or desk")->capture_default_str();
   auto* actors_opt = cmd->add_option("--actors", a->o.actors.behaviour, "walking, sitting or none")->capture_default_str();
   auto* people_opt = cmd->add_option("--people", a->o.actors.kind,
                                      "articulated, billboard (photo cut-outs), mixed or photo (photo people with "
@@ -73,8 +76,15 @@ void addSimCommand(CLI::App& app) {
   auto* seconds_opt = cmd->add_option("--seconds", a->o.seconds, "length of the sequence")->capture_default_str();
   cmd->add_option("--seed", a->o.seed, "seed of people, paths, jitter and noise")->capture_default_str();
   cmd->add_option("--scene-seed", a->o.scene_seed, "seed of the room's textures")->capture_default_str();
-  cmd->add_option("--camera", a->camera, "camera preset fr1, fr2 or fr3 (intrinsics; images are undistorted)")
-      ->capture_default_str();
+  auto* camera_opt =
+      cmd->add_option("--camera", a->camera,
+                      "camera preset fr1, fr2 or fr3 (intrinsics; images are undistorted; default: the preset's, fr3)")
+          ->capture_default_str();
+  auto* kidnap_opt = cmd->add_option(
+      "--kidnap", a->kidnaps,
+      "cut out the frames of START:DURATION (seconds since the first frame; repeat or list: 22:6,34:7): the camera "
+      "moves on meanwhile and reappears elsewhere (replaces the preset's gaps)");
+  cmd->add_flag("--no-kidnap", a->no_kidnap, "no gaps, not even the preset's")->excludes(kidnap_opt);
   cmd->add_option("--settings", a->settings, "camera settings YAML instead of --camera")->check(CLI::ExistingFile);
   cmd->add_flag("--no-noise", a->no_noise, "exact renders: no sensor effects, no hand-held jitter, no frame drops");
   cmd->add_flag("--no-depth-noise", a->no_depth_noise, "exact depth (no noise, holes or range limits)");
@@ -113,6 +123,10 @@ void addSimCommand(CLI::App& app) {
        [](auto& o, const auto& g) { o.photo_textures = g.photo_textures; }},
       {cmd->add_flag("--actor-blur,!--no-actor-blur", a->o.actor_blur, "motion blur along the people's own motion"),
        [](auto& o, const auto& g) { o.actor_blur = g.actor_blur; }},
+      {cmd->add_flag("--trajectory-world,!--trajectory-at-start", a->o.trajectory_in_world,
+                     "use the trajectory's poses as they are (the scene's world frame; loop_desk) instead of moving its "
+                     "first pose to the scene's start"),
+       [](auto& o, const auto& g) { o.trajectory_in_world = g.trajectory_in_world; }},
       {people_opt, [](auto& o, const auto& g) { o.actors.kind = g.actors.kind; }},
       {count_opt, [](auto& o, const auto& g) { o.actors.count = g.actors.count; }},
       {seconds_opt, [](auto& o, const auto& g) { o.seconds = g.seconds; }},
@@ -123,7 +137,7 @@ void addSimCommand(CLI::App& app) {
                   "folders of photos for textures (default: opencv-doc's samples, /usr/share/backgrounds)");
   cmd->add_option("--tum-reference", a->tum_reference, "real TUM paths and clocks (default: SHARED/tum_reference)");
 
-  cmd->callback([a, scene_opt, actors_opt, motion_opt, hard_opt, effects] {
+  cmd->callback([a, scene_opt, actors_opt, motion_opt, hard_opt, effects, camera_opt, kidnap_opt] {
     sim::SimOptions o = a->o;
     if (!a->preset.empty()) {
       // A preset sets scene, people, motion (and the effects of the harder ones); options given explicitly win.
@@ -139,7 +153,18 @@ void addSimCommand(CLI::App& app) {
     o.tum_reference = a->tum_reference.empty() ? defaultSharedDir() / "tum_reference"
                                                : std::filesystem::path(a->tum_reference);
     for (const auto& t : a->textures) o.texture_dirs.emplace_back(t);
-    o.camera = a->settings.empty() ? tumCameraPreset(a->camera) : loadCameraSettings(a->settings);
+    // Without --camera or --settings the preset's intrinsics (fr2 for loop_desk; fr3 otherwise) stay.
+    if (!a->settings.empty())
+      o.camera = loadCameraSettings(a->settings);
+    else if (camera_opt->count())
+      o.camera = tumCameraPreset(a->camera);
+    if (a->no_kidnap) o.kidnaps.clear();
+    if (kidnap_opt->count()) {
+      o.kidnaps.clear();
+      for (const auto& k : a->kidnaps)
+        for (const auto& gap : sim::parseKidnaps(k)) o.kidnaps.push_back(gap);
+      sim::validateKidnaps(o.kidnaps, std::numeric_limits<double>::infinity());  // overlaps across --kidnap options
+    }
     o.trajectory = a->trajectory;
     o.clock = a->clock;
     const auto shared = defaultSharedDir();
@@ -165,6 +190,10 @@ void addSimCommand(CLI::App& app) {
                 100 * r.share_frames_over_60, r.longest_over_60_s, 100 * r.first_frame_coverage,
                 100 * r.max_box_coverage, r.longest_box_over_60_s, r.billboards,
                 r.photos_used);
+    for (const auto& g : r.gaps)
+      std::printf("kidnap %s: %zu rgb and %zu depth frames cut after %.6f; the camera comes back at %.6f\n",
+                  sim::kidnapText(g.kidnap).c_str(), g.rgb_removed, g.depth_removed, g.last_stamp_before,
+                  g.first_stamp_after);
     if (!a->preview.empty()) writePreview(a->out, a->preview);
   });
 }

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <fstream>
 #include <future>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "dynamic/detections_file.hpp"
@@ -114,6 +115,8 @@ RunSummary runDataset(const RunOptions& o) {
   if (settings.vocabulary.empty()) settings.vocabulary = defaultVocabularyFile();
   if (o.loop) settings.loop.enabled = true;
   if (o.no_loop) settings.loop.enabled = false;
+  if (!o.load_map.empty()) settings.load_map = o.load_map;
+  if (o.localization_only) settings.tracking.localization_only = true;  // System refuses it without a map
   RunSummary summary;
   std::optional<DetectionsFile> detections;
   if (o.no_dynamic) {
@@ -172,6 +175,7 @@ RunSummary runDataset(const RunOptions& o) {
   std::vector<double> lines_ms_pl;
   double lines_ms_sum = 0, lines_sum = 0, lines_3d_sum = 0, line_inliers_sum = 0, lines_rr = 0, lines_re = 0;
   System system(settings);
+  summary.map_loaded = system.loadedMap();
   // Everything is checked now (settings, dataset index, ground truth, detector): the run starts.
   if (!o.out.empty()) {
     fs::create_directories(o.out);
@@ -285,6 +289,8 @@ RunSummary runDataset(const RunOptions& o) {
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary.sequence_s = reached > 1 ? ds.record(reached - 1).rgb_stamp - ds.record(0).rgb_stamp : 0;
   summary.stats = system.stats();
+  // The map after the run, an interrupted one too (the threads are joined: nothing changes it any more).
+  if (!o.save_map.empty()) summary.map_saved = system.saveMap(o.save_map);
   summary.extraction = timingOf(extraction);
   summary.tracking = timingOf(tracking);
   summary.extraction_tracking = timingOf(extraction_tracking);
@@ -309,10 +315,21 @@ RunSummary runDataset(const RunOptions& o) {
   }
 
   const Trajectory camera = system.cameraTrajectory();
+  Trajectory longest;  // the frames of the atlas map with the most frames
+  {
+    const std::vector<int> maps = system.cameraTrajectoryMaps();
+    std::map<int, std::size_t> frames_of;
+    for (int m : maps) ++frames_of[m];
+    for (const auto& [m, count] : frames_of)
+      if (count > summary.longest_map_frames) summary.longest_map = m, summary.longest_map_frames = count;
+    for (std::size_t k = 0; k < camera.size() && k < maps.size(); ++k)
+      if (maps[k] == summary.longest_map) longest.push_back(camera[k]);
+  }
   if (ground_truth && camera.size() >= 3) {
     try {
       summary.ate = computeAte(*ground_truth, camera);
       summary.rpe = computeRpe(*ground_truth, camera);
+      if (longest.size() >= 3 && longest.size() < camera.size()) summary.ate_longest_map = computeAte(*ground_truth, longest);
     } catch (const std::invalid_argument& e) {
       spdlog::warn("evaluation against {} failed: {}", ds.groundTruth()->string(), e.what());
     }
@@ -361,6 +378,12 @@ RunSummary runDataset(const RunOptions& o) {
                                      {"global_ba_runs", st.loop.global_ba_runs},
                                      {"global_ba_aborted", st.loop.global_ba_aborted},
                                      {"global_ba_ms", st.loop.global_ba_ms}}},
+                           {"atlas", {{"maps", st.maps},
+                                      {"maps_started", st.maps_started},
+                                      {"maps_merged", st.loop.maps_merged},
+                                      {"merge_keyframe_stamps", st.loop.merges},
+                                      {"longest_map", summary.longest_map},
+                                      {"longest_map_frames", summary.longest_map_frames}}},
                            {"deterministic", o.deterministic},
                            {"preset", o.preset},
                            {"dynamic", {{"enabled", settings.dynamic.enabled},
@@ -416,8 +439,22 @@ RunSummary runDataset(const RunOptions& o) {
     j["ground_truth"] = {{"file", ds.groundTruth()->string()},
                          {"format", gt_bonn ? "bonn" : "tum"},
                          {"converted_to_camera", gt_bonn}};
+  if (summary.map_loaded || summary.map_saved) {
+    auto entry = [](const MapFileInfo& m, const char* ms_key) {
+      return nlohmann::ordered_json{{"file", m.file.string()}, {"bytes", m.bytes},        {ms_key, m.ms},
+                                    {"keyframes", m.keyframes}, {"points", m.points}, {"lines", m.lines}};
+    };
+    nlohmann::ordered_json mj{{"localization_only", settings.tracking.localization_only}};
+    if (summary.map_loaded) mj["loaded"] = entry(*summary.map_loaded, "load_ms");
+    if (summary.map_saved) mj["saved"] = entry(*summary.map_saved, "save_ms");
+    j["map_file"] = mj;
+  }
   if (summary.ate)
     j["ate"] = {{"pairs", summary.ate->stats.count}, {"rmse", summary.ate->stats.rmse}, {"std", summary.ate->stats.std}};
+  if (summary.ate_longest_map)
+    j["ate_longest_map"] = {{"pairs", summary.ate_longest_map->stats.count},
+                            {"rmse", summary.ate_longest_map->stats.rmse},
+                            {"std", summary.ate_longest_map->stats.std}};
   if (summary.rpe)
     j["rpe"] = {{"pairs", summary.rpe->translation.count}, {"trans_rmse", summary.rpe->translation.rmse},
                 {"trans_std", summary.rpe->translation.std}, {"rot_rmse", summary.rpe->rotation_deg.rmse}};
@@ -431,6 +468,15 @@ void printSummary(const RunSummary& s) {
               "keyframes %zu, map points %zu\n",
               st.frames, st.frames_tracked, st.frames ? 100.0 * st.frames_tracked / st.frames : 0.0, st.frames_weak,
               st.lost_events, st.weak_events, st.relocalisations, st.keyframes, st.map_points);
+  if (st.maps_started > 0)
+    std::printf("atlas: %d maps started after losses, %zu merged, %d maps now; the longest has %zu frames\n",
+                st.maps_started, st.loop.maps_merged, st.maps, s.longest_map_frames);
+  if (s.map_loaded)
+    std::printf("map loaded from %s: %zu keyframes, %zu points, %.1f MB in %.0f ms\n", s.map_loaded->file.c_str(),
+                s.map_loaded->keyframes, s.map_loaded->points, s.map_loaded->bytes / 1e6, s.map_loaded->ms);
+  if (s.map_saved)
+    std::printf("map saved to %s: %zu keyframes, %zu points, %.1f MB in %.0f ms\n", s.map_saved->file.c_str(),
+                s.map_saved->keyframes, s.map_saved->points, s.map_saved->bytes / 1e6, s.map_saved->ms);
   std::printf("time per frame: extraction %.1f ms, tracking %.1f ms, both %.1f ms, whole frame %.1f ms (medians); %.1f s "
               "for a %.1f s sequence (%.2fx real time); peak memory %.0f MB\n",
               s.extraction.median, s.tracking.median, s.extraction_tracking.median, s.frame.median, s.wall_s, s.sequence_s,

@@ -37,6 +37,10 @@ struct RunOptions {
   std::filesystem::path export_map, export_dense;
   double dense_voxel_m = 0.01;
   bool save_masks = false;             // OUT/masks/NAME.png, named like the rgb image
+  // Map files (docs/slam.md "Map files"): written after the run (an interrupted one too); a map to start from, and
+  // tracking only against it (needs load_map).
+  std::filesystem::path save_map, load_map;
+  bool localization_only = false;
   // Polled before each frame: true stops the run there (threads joined, results written, marked partial).
   std::function<bool()> stop_requested;
 };
@@ -75,6 +79,12 @@ struct RunSummary {
   std::optional<RemovalQuality> removal;
   std::string detector_source;  // "none", "file", "onnxruntime", "opencv"
   std::optional<AteResult> ate;
+  std::optional<MapFileInfo> map_loaded, map_saved;  // RunOptions::load_map / save_map
+  // With several maps in the atlas: ATE over the frames of the map with the most frames (as ORB-SLAM3's evaluations
+  // report it), beside `ate` over every frame with a pose.
+  std::optional<AteResult> ate_longest_map;
+  int longest_map = 0;
+  std::size_t longest_map_frames = 0;
   std::optional<RpeResult> rpe;
   std::string camera_name;
   // Feature-aware lines.

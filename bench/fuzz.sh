@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 BUILD=${ILSLAM_FUZZ_BUILD:-build-asan}
 RUNS=${ILSLAM_FUZZ_RUNS:-1000000}
 TARGETS=("$@")
-[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(tum_list associations trajectory detections settings meta_json)
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(tum_list associations trajectory detections settings meta_json map_file)
 export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 failed=0

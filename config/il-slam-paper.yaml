@@ -34,6 +34,9 @@ tracking:
   max_queued_keyframes: 1
   weak_min_inliers: 12
   weak_max_frames: 30
+  new_map_on_loss: true
+  new_map_after_unmapped_frames: 5
+  localization_only: false
 mapping:
   ba_window: 20
   triangulation_neighbours: 10
@@ -119,3 +122,4 @@ lines:
   epipolar_max_line_angle_deg: 0
 deterministic: false
 vocabulary: ""
+load_map: ""

@@ -1,5 +1,5 @@
 #!/bin/bash
-# The five file-parser fuzzers (not fuzz_settings, which needs the whole library) built from the few sources they
+# The file-parser fuzzers (not fuzz_settings, which needs the whole library) built from the few sources they
 # use, into build-fuzz/bin: minutes instead of the full instrumented build of ILSLAM_BUILD_FUZZERS. Usage:
 #   fuzz/build_quick.sh && build-fuzz/bin/fuzz_detections CORPUS fuzz/seeds/detections -max_total_time=20
 set -e
@@ -12,4 +12,10 @@ for s in $SRCS; do clang++-14 $F -c src/$s.cpp -o build-fuzz/obj/$(echo $s | tr 
 for t in tum_list associations trajectory detections meta_json; do
   clang++-14 $F -fsanitize=fuzzer fuzz/fuzz_$t.cpp build-fuzz/obj/*.o -o build-fuzz/bin/fuzz_$t -lyaml-cpp -lfmt -lspdlog -lopencv_core -lopencv_imgcodecs -lopencv_imgproc
 done
+# fuzz_map_file: the map module and what it links (ORB pyramid tables, frame grid, line samples).
+MAP_SRCS="map/map_file map/keyframe map/map map/map_point map/map_line map/frame feature/orb_extractor feature/line_extractor aware/feature_quality"
+mkdir -p build-fuzz/obj_map
+rm -f build-fuzz/obj_map/*.o
+for s in $MAP_SRCS; do clang++-14 $F -c src/$s.cpp -o build-fuzz/obj_map/$(echo $s | tr / _).o; done
+clang++-14 $F -fsanitize=fuzzer fuzz/fuzz_map_file.cpp build-fuzz/obj/io_errors.o build-fuzz/obj/io_atomic_file.o build-fuzz/obj/io_camera.o build-fuzz/obj_map/*.o -o build-fuzz/bin/fuzz_map_file -lyaml-cpp -lfmt -lspdlog -lopencv_core -lopencv_imgproc -lopencv_calib3d -lopencv_features2d
 echo built

@@ -67,7 +67,7 @@ e2e() {  # one end-to-end run: $1 = build folder; the rest: extra `run` options
 
 fuzz_all() {
   local total=0
-  for t in tum_list associations trajectory detections settings meta_json; do
+  for t in tum_list associations trajectory detections settings meta_json map_file; do
     local corpus="$WORK/corpus/$t"
     mkdir -p "$corpus" "$WORK/crashes/$t"
     local log="$WORK/fuzz_$t.log"

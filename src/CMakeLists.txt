@@ -49,6 +49,7 @@ add_library(ilslam STATIC
   map/map_point.cpp
   map/keyframe.cpp
   map/map.cpp
+  map/map_file.cpp
   match/matcher.cpp
   loop/vocabulary.cpp
   loop/vocabulary_file.cpp

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <fstream>
 #include <opencv2/calib3d.hpp>
@@ -70,6 +71,10 @@ System::System(const SystemSettings& settings)
   mapper_ = std::make_unique<LocalMapper>(*map_, settings_.mapping, !settings_.deterministic);
   tracker_ = std::make_unique<Tracker>(*map_, *mapper_, settings_.tracking, settings_.lines, settings_.line_optimisation);
   loadVocabulary();
+  if (!settings_.load_map.empty()) loadMap(settings_.load_map);
+  else if (settings_.tracking.localization_only)
+    throw std::invalid_argument("tracking.localization_only needs a map to localise in: set load_map (ilslam run "
+                                "--load-map FILE)");
   if (settings_.dynamic.enabled && !settings_.detector.model.empty()) {
     YoloSettings y;
     y.model = settings_.detector.model;
@@ -84,6 +89,73 @@ System::System(const SystemSettings& settings)
 }
 
 System::~System() { shutdown(); }
+
+namespace {
+// Identifies a vocabulary by its shape and word weights (FNV-1a over their little-endian bytes): two vocabularies
+// with the same word count but other words give other bags of words.
+std::uint64_t vocabularyFingerprint(const Vocabulary& v) {
+  std::uint64_t h = fnv1a64(nullptr, 0);
+  auto feed = [&h](std::uint64_t x) {
+    std::uint8_t b[8];
+    for (int k = 0; k < 8; ++k) b[k] = static_cast<std::uint8_t>(x >> (8 * k));
+    h = fnv1a64(b, 8, h);
+  };
+  feed(static_cast<std::uint64_t>(v.branching()));
+  feed(static_cast<std::uint64_t>(v.levels()));
+  feed(v.wordCount());
+  for (std::size_t w = 0; w < v.wordCount(); ++w) feed(std::bit_cast<std::uint64_t>(v.wordWeight(static_cast<WordId>(w))));
+  return h;
+}
+}  // namespace
+
+MapFileHeader System::mapFileHeader() const {
+  MapFileHeader h;
+  const PinholeCamera& c = settings_.camera;
+  h.width = c.width, h.height = c.height;
+  h.fx = c.fx, h.fy = c.fy, h.cx = c.cx, h.cy = c.cy;
+  h.distortion = c.distortion;
+  h.bf = sensor_.bf;
+  h.orb_levels = settings_.orb.levels;
+  h.orb_scale_factor = settings_.orb.scale_factor;
+  if (vocabulary_) {
+    h.vocabulary_words = vocabulary_->wordCount();
+    h.vocabulary_fingerprint = vocabularyFingerprint(*vocabulary_);
+  }
+  return h;
+}
+
+void System::loadMap(const std::filesystem::path& file) {
+  const auto t0 = std::chrono::steady_clock::now();
+  // Tracking starts in a loaded map by relocalising, which finds the map's keyframes through their bags of words.
+  if (!vocabulary_)
+    throw InputError(file, 0, settings_.vocabulary.empty()
+                                  ? "loading a map needs the bag-of-words vocabulary (relocalisation finds the map's "
+                                    "keyframes through it), and none is set (settings: vocabulary)"
+                                  : "loading a map needs the bag-of-words vocabulary, and " +
+                                        settings_.vocabulary.string() + " is missing");
+  MapFileInfo info = loadMapFile(file, *map_, &sensor_, mapFileHeader(),
+                                 [this](const cv::Mat& d, BowVector& bow, FeatureVector& features) {
+                                   vocabulary_->transform(d, bow, features, kDirectIndexLevel);
+                                 });
+  for (const auto& kf : map_->keyFrames()) keyframe_database_.add(kf);
+  tracker_->startFromLoadedMap();
+  first_own_keyframe_id_ = map_->peekNextKeyFrameId();
+  info.ms = msSince(t0);
+  spdlog::info("map {}: {} keyframes ({} culled), {} points, {} lines, {:.1f} MB, loaded in {:.0f} ms{}", file.string(),
+               info.keyframes, info.keyframes_culled, info.points, info.lines, info.bytes / 1e6, info.ms,
+               settings_.tracking.localization_only ? "; localisation only" : "");
+  loaded_map_ = std::move(info);
+}
+
+MapFileInfo System::saveMap(const std::filesystem::path& file) const {
+  if (!shut_down_)
+    throw std::logic_error("System::saveMap: call shutdown() first (the map must not change while it is written)");
+  const auto t0 = std::chrono::steady_clock::now();
+  std::lock_guard<std::mutex> map_lock(map_->updateMutex());
+  MapFileInfo info = saveMapFile(file, *map_, mapFileHeader());
+  info.ms = msSince(t0);
+  return info;
+}
 
 void System::loadVocabulary() {
   const auto& file = settings_.vocabulary;
@@ -424,10 +496,19 @@ Trajectory System::cameraTrajectory() const {
   return t;
 }
 
+std::vector<int> System::cameraTrajectoryMaps() const {
+  std::lock_guard<std::mutex> map_lock(map_->updateMutex());
+  std::vector<int> maps;
+  for (const auto& r : tracker_->records())
+    if (r.tracked && r.reference) maps.push_back(r.reference->mapId());
+  return maps;
+}
+
 Trajectory System::keyFrameTrajectory() const {
   std::lock_guard<std::mutex> map_lock(map_->updateMutex());
   Trajectory t;
-  for (const auto& kf : map_->keyFrames()) t.push_back(StampedPose::fromIsometry(kf->timestamp, kf->poseInverse()));
+  for (const auto& kf : map_->keyFrames())
+    if (kf->id >= first_own_keyframe_id_) t.push_back(StampedPose::fromIsometry(kf->timestamp, kf->poseInverse()));
   return t;
 }
 
@@ -444,6 +525,8 @@ SystemStats System::stats() const {
   s.mapping = mapper_->stats();
   if (loop_closer_) s.loop = loop_closer_->stats();
   s.dynamic_points_culled = static_cast<int>(s.mapping.points_culled_dynamic);
+  s.maps_started = tracker_->mapsStarted();
+  s.maps = tracker_->state() == TrackingState::NotInitialized ? 0 : 1 + s.maps_started - int(s.loop.maps_merged);
   return s;
 }
 

@@ -11,6 +11,7 @@ add_executable(ilslam_tests
   test_cli.cpp
   test_sim.cpp
   test_sim_hard.cpp
+  test_sim_kidnap.cpp
   test_yolo.cpp
   test_slam.cpp
   test_dynamic.cpp
@@ -26,6 +27,7 @@ add_executable(ilslam_tests
   test_bonn.cpp
   test_bench.cpp
   test_method_presets.cpp
+  test_map_file.cpp
   helpers/temp_dir.cpp
 )
 target_include_directories(ilslam_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})

@@ -74,10 +74,78 @@ TEST(BenchTables, MediansSpreadsAndTheImprovementOverTheBaseline) {
   EXPECT_NE(summary.find("seq,aware,2,1,0.011,0.01,0.012,"), std::string::npos) << summary;
   const std::string cells = cellsCsv(r);
   EXPECT_EQ(std::count(cells.begin(), cells.end(), '\n'), 10) << cells;
-  EXPECT_NE(cells.find("seq,aware,3,0,,,,,,,,,,,,exit status 1: error: boom"), std::string::npos) << cells;
+  EXPECT_NE(cells.find("seq,aware,3,0,,,,,,,,,,,,,,,,,,exit status 1: error: boom"), std::string::npos) << cells;
   const Spread even = spreadOf({4, 1, std::nan(""), 2, 3});
   EXPECT_EQ(even.n, 4);
   EXPECT_DOUBLE_EQ(even.median, 2.5);
+}
+
+TEST(BenchTables, BackEndColumnsShowLoopsMapsMergesAndRelocalisations) {
+  Suite s;
+  s.name = "backend";
+  s.runs = 1;
+  s.sequences = {SequenceSpec{"kidnap", {}, "kidnap_static", 46, 1, {}}, SequenceSpec{"walk", {}, "walking_xyz", 20, 1, {}}};
+  s.methods = {builtInMethod("aware"), builtInMethod("no-loop")};
+  EXPECT_EQ(s.methods[1].args, (std::vector<std::string>{"--lines", "aware", "--no-loop"}));
+  auto withBackEnd = [](int closed, int candidates, int rejected, int relocalisations, int maps, int merges) {
+    nlohmann::json st = stats(0.01, 0.005, 0.01);
+    st["loop"] = {{"enabled", true}, {"candidates", candidates}, {"rejected", rejected}, {"loops_closed", closed}};
+    st["relocalisations"] = relocalisations;
+    if (maps >= 0) st["atlas"] = {{"maps", maps}, {"merges", merges}};
+    return st;
+  };
+  BenchResult r;
+  r.cells = {cell("kidnap", "aware", 1, withBackEnd(1, 7, 6, 2, 3, 2)),
+             cell("kidnap", "no-loop", 1, withBackEnd(0, 0, 0, 2, -1, 0)),  // no atlas entry: '-'
+             cell("walk", "aware", 1, withBackEnd(0, 4, 4, 0, 1, 0)), cell("walk", "no-loop", 1, nullptr)};
+  r.cells[2].stats["atlas"] = {{"maps", 1}, {"maps_merged", 0}};  // the name the Atlas writes now
+  const std::string md = markdownTables(s, r);
+  EXPECT_NE(md.find("## Back end: loops closed / loop candidates rejected / maps / merges / relocalisations"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| kidnap | 1 / 6 / 3 / 2 / 2 | 0 / 0 / - / - / 2 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| walk | 0 / 4 / 1 / 0 / 0 | - / - / - / - / - |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| all runs: sums | 1 / 10 / 4 / 2 / 2 | 0 / 0 / - / - / 2 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| sequences with a loop closed | 1 of 2 | 0 of 1 |"), std::string::npos) << md;
+  const std::string cells = cellsCsv(r);
+  EXPECT_NE(cells.find(",loops_closed,loop_candidates,loop_rejected,maps,merges,relocalisations,error\n"),
+            std::string::npos)
+      << cells;
+  EXPECT_NE(cells.find(",1,7,6,3,2,2,\n"), std::string::npos) << cells;
+  EXPECT_NE(cells.find(",0,0,0,,,2,\n"), std::string::npos) << cells;
+  EXPECT_NE(summaryCsv(s, r).find("loops_closed_median"), std::string::npos);
+  // Without loop statistics (older runs) there is no back-end table.
+  r.cells = {cell("kidnap", "aware", 1, stats(0.01, 0.005, 0.01))};
+  EXPECT_EQ(markdownTables(s, r).find("## Back end"), std::string::npos);
+}
+
+TEST(BenchSuite, BackEndAndFalseLoopSuites) {
+  const Suite b = builtInSuite("backend");
+  std::vector<std::string> names;
+  for (const auto& q : b.sequences) names.push_back(q.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"loop_static", "loop_walking", "loop_desk", "kidnap_static",
+                                             "kidnap_walking", "lowtex_walking"}));
+  ASSERT_EQ(b.methods.size(), 2u);
+  EXPECT_EQ(b.methods[1].name, "no-loop");
+  // Every sequence is long enough for its preset's gaps.
+  for (const auto& q : b.sequences) {
+    sim::SimOptions o;
+    sim::applyPreset(q.sim_preset, o);
+    EXPECT_NO_THROW(sim::validateKidnaps(o.kidnaps, q.seconds)) << q.name;
+  }
+  const Suite f = builtInSuite("false_loops");
+  EXPECT_EQ(f.sequences.size() % 10, 0u);
+  EXPECT_GE(f.sequences.size(), 90u);  // at least the 8 classic walking / sitting presets and lowtex_walking
+  bool walking_xyz_seed10 = false;
+  for (const auto& q : f.sequences) {
+    EXPECT_EQ(q.seconds, 20);
+    EXPECT_EQ(q.sim_preset.find("loop"), std::string::npos) << q.name;
+    EXPECT_EQ(q.sim_preset.find("kidnap"), std::string::npos) << q.name;
+    EXPECT_NE(q.sim_preset.find("static_static"), 0u);
+    walking_xyz_seed10 |= q.name == "walking_xyz:10";
+  }
+  EXPECT_TRUE(walking_xyz_seed10);
+  EXPECT_EQ(f.methods.size(), 1u);
 }
 
 TEST(BenchSuite, FileErrorsNameTheLineAndWhatWasExpected) {

@@ -2,6 +2,7 @@
 // without map lines, and the whole system closing the loop of a rendered walk around the office.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <random>
 
@@ -30,6 +31,7 @@ Eigen::Isometry3d makePose(double yaw, double pitch, const Eigen::Vector3d& t) {
 
 // ATE bound of the end-to-end test: close above what it measured (docs/slam.md "Loop closing").
 constexpr double kAteBound = 0.006;  // measured 4.0 mm (8.9 mm without loop closing)
+constexpr double kAtlasAteBound = 0.011;  // the same walk cut at 9-12 s, over all frames: measured 8.7 mm
 
 double angleDeg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() * 180 / M_PI; }
 
@@ -163,13 +165,11 @@ TEST(LoopClosing, GlobalBundleAdjustmentLeavesMapLinesOut) {
   EXPECT_EQ(runBundleAdjustment(buildLocalWindow(kfs[2].get(), 20, true), map, nullptr).line_observations, 3);
 }
 
-// The camera walks once around the office (20 s) and on past its start; rendered at 10 Hz to keep the test short.
-// With loop closing the system recognises the start, closes the loop and the ATE drops well below that of the same
-// run without loop closing.
-TEST(LoopClosing, ClosesTheLoopOfARenderedWalkAroundTheRoomAndLowersAte) {
-  const fs::path vocabulary = fs::path(ILSLAM_SOURCE_DIR) / "vocab" / "ilslam_orb_vocab.bin";
-  ASSERT_TRUE(fs::is_regular_file(vocabulary)) << vocabulary;
-  static test::TempDir dir;  // rendered once
+namespace {
+// The camera walks once around the office (20 s) and on past its start; rendered once, at 10 Hz to keep the tests
+// short.
+const fs::path& walkAroundTheOffice() {
+  static test::TempDir dir;
   static bool rendered = false;
   if (!rendered) {
     sim::SimOptions o;
@@ -179,7 +179,16 @@ TEST(LoopClosing, ClosesTheLoopOfARenderedWalkAroundTheRoomAndLowersAte) {
     sim::renderSequence(o, dir.path());
     rendered = true;
   }
-  const auto ds = TumDataset::open(dir.path());
+  return dir.path();
+}
+}  // namespace
+
+// With loop closing the system recognises the start, closes the loop and the ATE drops well below that of the same
+// run without loop closing.
+TEST(LoopClosing, ClosesTheLoopOfARenderedWalkAroundTheRoomAndLowersAte) {
+  const fs::path vocabulary = fs::path(ILSLAM_SOURCE_DIR) / "vocab" / "ilslam_orb_vocab.bin";
+  ASSERT_TRUE(fs::is_regular_file(vocabulary)) << vocabulary;
+  const auto ds = TumDataset::open(walkAroundTheOffice());
   ASSERT_TRUE(ds.groundTruth());
   const Trajectory gt = readTrajectory(*ds.groundTruth());
   auto run = [&](bool loop, SystemStats& st) {
@@ -211,4 +220,65 @@ TEST(LoopClosing, ClosesTheLoopOfARenderedWalkAroundTheRoomAndLowersAte) {
   EXPECT_GT(on_stats.loop.loops.front().first - on_stats.loop.loops.front().second, 15.0);
   EXPECT_LT(ate_on, 0.6 * ate_off);
   EXPECT_LT(ate_on, kAteBound);
+}
+
+// The walk around the office with 3 s cut out after 9 s: the camera reappears at a place it has not mapped yet.
+// Tracking starts a new map there within a few frames and keeps going; when the camera comes back to its start, loop
+// closing recognises map 0 and merges the new map into it, so that every frame has a pose in one frame and the ATE
+// over all of them stays near that of the uncut walk. Without new maps the frames after the cut have no pose until
+// relocalisation at the start.
+TEST(Atlas, StartsANewMapAfterACutAndMergesItWhenTheStartIsSeenAgain) {
+  const fs::path vocabulary = fs::path(ILSLAM_SOURCE_DIR) / "vocab" / "ilslam_orb_vocab.bin";
+  const auto ds = TumDataset::open(walkAroundTheOffice());
+  const Trajectory gt = readTrajectory(*ds.groundTruth());
+  const double t0 = ds.record(0).rgb_stamp;
+  struct Outcome {
+    SystemStats stats;
+    Trajectory trajectory;
+    std::size_t fed = 0, after_cut = 0, tracked_after_cut = 0;
+    std::vector<int> maps;
+  };
+  auto run = [&](bool new_maps) {
+    SystemSettings settings;
+    settings.deterministic = true;
+    settings.vocabulary = vocabulary;
+    settings.tracking.new_map_on_loss = new_maps;
+    System system(settings);
+    Outcome o;
+    for (std::size_t i = 0; i < ds.size(); ++i) {
+      const double t = ds.record(i).rgb_stamp - t0;
+      if (t >= 9.0 && t < 12.0) continue;
+      const RgbdFrame f = ds.load(i);
+      const TrackOutput out = system.track(f.rgb, f.depth, f.timestamp);
+      ++o.fed;
+      if (t >= 12.0) ++o.after_cut, o.tracked_after_cut += out.state == TrackingState::Ok;
+    }
+    system.shutdown();
+    o.stats = system.stats();
+    o.trajectory = system.cameraTrajectory();
+    o.maps = system.cameraTrajectoryMaps();
+    return o;
+  };
+  const Outcome atlas = run(true), single = run(false);
+  const double ate = computeAte(gt, atlas.trajectory).stats.rmse;
+  const double ate_single = computeAte(gt, single.trajectory).stats.rmse;
+  std::printf("walk around the office, 9-12 s cut: atlas %d maps started, %zu merged, %zu of %zu frames after the cut "
+              "tracked (not weak), ATE %.1f mm over %zu poses; one map: %zu of %zu, ATE %.1f mm over %zu poses\n",
+              atlas.stats.maps_started, atlas.stats.loop.maps_merged, atlas.tracked_after_cut, atlas.after_cut,
+              1000 * ate, atlas.trajectory.size(), single.tracked_after_cut, single.after_cut, 1000 * ate_single,
+              single.trajectory.size());
+  EXPECT_EQ(atlas.stats.maps_started, 1);
+  EXPECT_EQ(atlas.stats.loop.maps_merged, 1u);
+  EXPECT_EQ(atlas.stats.maps, 1);
+  ASSERT_EQ(atlas.maps.size(), atlas.trajectory.size());
+  EXPECT_TRUE(std::all_of(atlas.maps.begin(), atlas.maps.end(), [](int m) { return m == 0; }));
+  // The new map starts within half a second of the cut, and every frame from there on is tracked.
+  EXPECT_GE(atlas.tracked_after_cut + 5, atlas.after_cut);
+  EXPECT_GE(atlas.trajectory.size() + 6, atlas.fed);
+  ASSERT_FALSE(atlas.stats.loop.merges.empty());
+  EXPECT_GT(atlas.stats.loop.merges.front().first - t0, 17.0);  // found on coming back, not before
+  EXPECT_LT(ate, kAtlasAteBound);
+  EXPECT_EQ(single.stats.maps_started, 0);
+  EXPECT_LT(single.tracked_after_cut, atlas.tracked_after_cut - 20);  // 3 s predicted, then relocalised
+  EXPECT_LT(ate, 0.5 * ate_single);
 }

@@ -23,7 +23,8 @@ double number(const nlohmann::json& j, std::initializer_list<const char*> path) 
 
 std::string displayName(const std::string& method) {
   static const std::map<std::string, std::string> names = {
-      {"orbslam3", "ORB-SLAM3-like"}, {"o3l", "O3L"}, {"aware", "aware (ours)"}, {"paper", "paper preset"}};
+      {"orbslam3", "ORB-SLAM3-like"}, {"o3l", "O3L"}, {"aware", "aware (ours)"}, {"paper", "paper preset"},
+      {"no-loop", "aware, --no-loop"}};
   const auto it = names.find(method);
   return it == names.end() ? method : it->second;
 }
@@ -100,6 +101,59 @@ std::string paperShapedTable(const Suite& suite, const BenchResult& r, const std
   return t;
 }
 
+// Loops closed / loop candidates rejected / maps / merges / relocalisations per cell (medians over the runs; '-'
+// where stats.json has no such entry), then the sums over every run of every sequence and how many sequences
+// closed a loop at all: on sequences without a revisit (suite false_loops) every closed loop is a false one.
+// Only when some run reports loop closing (stats.json "loop").
+std::string backEndTable(const Suite& suite, const BenchResult& r) {
+  const bool any = std::any_of(r.cells.begin(), r.cells.end(), [](const CellResult& c) {
+    return c.ok && c.stats.is_object() && c.stats.contains("loop");
+  });
+  if (!any) return "";
+  const std::vector<double CellFigures::*> fields = {&CellFigures::loops_closed, &CellFigures::loop_rejected,
+                                                     &CellFigures::maps, &CellFigures::merges,
+                                                     &CellFigures::relocalisations};
+  auto count = [](const Spread& s) { return s.n ? fmt::format("{:g}", s.median) : std::string("-"); };
+  std::string t = "\n## Back end: loops closed / loop candidates rejected / maps / merges / relocalisations\n\n"
+                  "| sequence |";
+  std::string rule = "|---|";
+  for (const auto& m : suite.methods) t += fmt::format(" {} |", displayName(m.name)), rule += "---|";
+  t += fmt::format("\n{}\n", rule);
+  for (const auto& q : suite.sequences) {
+    t += "| " + q.name + " |";
+    for (const auto& m : suite.methods) {
+      const auto cells = cellsOf(r, q.name, m.name);
+      std::string cell;
+      for (const auto field : fields) cell += (cell.empty() ? "" : " / ") + count(metric(cells, field));
+      t += " " + cell + " |";
+    }
+    t += "\n";
+  }
+  std::string sums = "| all runs: sums |", with_loops = "| sequences with a loop closed |";
+  for (const auto& m : suite.methods) {
+    std::string cell;
+    for (const auto field : fields) {
+      double sum = 0;
+      int n = 0;
+      for (const auto& c : r.cells)
+        if (c.method == m.name && c.ok)
+          if (const double v = figuresOf(c.stats).*field; std::isfinite(v)) sum += v, ++n;
+      cell += (cell.empty() ? "" : " / ") + (n ? fmt::format("{:g}", sum) : std::string("-"));
+    }
+    sums += " " + cell + " |";
+    int looped = 0, seen = 0;
+    for (const auto& q : suite.sequences) {
+      const auto cells = cellsOf(r, q.name, m.name);
+      if (std::none_of(cells.begin(), cells.end(), [](const CellResult* c) { return c->ok; })) continue;
+      ++seen;
+      looped += std::any_of(cells.begin(), cells.end(),
+                            [](const CellResult* c) { return c->ok && figuresOf(c->stats).loops_closed > 0; });
+    }
+    with_loops += fmt::format(" {} of {} |", looped, seen);
+  }
+  return t + sums + "\n" + with_loops + "\n";
+}
+
 }  // namespace
 
 CellFigures figuresOf(const nlohmann::json& st) {
@@ -117,6 +171,13 @@ CellFigures figuresOf(const nlohmann::json& st) {
   f.lines_ms = number(st, {"lines", "time_ms_per_frame"});
   const double wall = number(st, {"wall_s"});
   f.fps = wall > 0 ? frames / wall : kNaN;
+  f.loops_closed = number(st, {"loop", "loops_closed"});
+  f.loop_candidates = number(st, {"loop", "candidates"});
+  f.loop_rejected = number(st, {"loop", "rejected"});
+  f.maps = number(st, {"atlas", "maps"});
+  f.merges = number(st, {"atlas", "merges"});
+  if (!std::isfinite(f.merges)) f.merges = number(st, {"atlas", "maps_merged"});  // the name stats.json has now
+  f.relocalisations = number(st, {"relocalisations"});
   return f;
 }
 
@@ -136,14 +197,20 @@ double improvementPercent(double base, double ours) { return base != 0 ? 100.0 *
 
 std::string cellsCsv(const BenchResult& r) {
   std::string t = "sequence,method,run,ok,tracked_share,lost_events,ate_rmse_m,ate_std_m,rpe_trans_rmse_m,"
-                  "rpe_trans_std_m,rpe_rot_rmse_deg,point_line_share,ms_per_frame_median,lines_ms_per_frame,fps,error\n";
+                  "rpe_trans_std_m,rpe_rot_rmse_deg,point_line_share,ms_per_frame_median,lines_ms_per_frame,fps,"
+                  "loops_closed,loop_candidates,loop_rejected,maps,merges,relocalisations,error\n";
   for (const auto& c : r.cells) {
-    const CellFigures f = c.ok ? figuresOf(c.stats) : CellFigures{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, 0};
-    t += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csvField(c.sequence), csvField(c.method),
-                     c.run, c.ok ? 1 : 0, csvNumber(f.tracked_share), c.ok ? std::to_string(f.lost_events) : "",
-                     csvNumber(f.ate_rmse), csvNumber(f.ate_std), csvNumber(f.rpe_rmse), csvNumber(f.rpe_std),
-                     csvNumber(f.rpe_rot_deg), csvNumber(f.point_line_share), csvNumber(f.ms_per_frame),
-                     csvNumber(f.lines_ms), csvNumber(f.fps), csvField(c.error));
+    const CellFigures f = c.ok ? figuresOf(c.stats)
+                               : CellFigures{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, 0,
+                                             kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+    t += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csvField(c.sequence),
+                     csvField(c.method), c.run, c.ok ? 1 : 0, csvNumber(f.tracked_share),
+                     c.ok ? std::to_string(f.lost_events) : "", csvNumber(f.ate_rmse), csvNumber(f.ate_std),
+                     csvNumber(f.rpe_rmse), csvNumber(f.rpe_std), csvNumber(f.rpe_rot_deg),
+                     csvNumber(f.point_line_share), csvNumber(f.ms_per_frame), csvNumber(f.lines_ms),
+                     csvNumber(f.fps), csvNumber(f.loops_closed), csvNumber(f.loop_candidates),
+                     csvNumber(f.loop_rejected), csvNumber(f.maps), csvNumber(f.merges),
+                     csvNumber(f.relocalisations), csvField(c.error));
   }
   return t;
 }
@@ -154,7 +221,10 @@ std::string summaryCsv(const Suite& suite, const BenchResult& r) {
       {"ate_rmse_m", &CellFigures::ate_rmse},          {"ate_std_m", &CellFigures::ate_std},
       {"rpe_trans_rmse_m", &CellFigures::rpe_rmse},    {"rpe_trans_std_m", &CellFigures::rpe_std},
       {"tracked_share", &CellFigures::tracked_share},  {"point_line_share", &CellFigures::point_line_share},
-      {"ms_per_frame_median", &CellFigures::ms_per_frame}, {"fps", &CellFigures::fps}};
+      {"ms_per_frame_median", &CellFigures::ms_per_frame}, {"fps", &CellFigures::fps},
+      {"loops_closed", &CellFigures::loops_closed},    {"loop_candidates", &CellFigures::loop_candidates},
+      {"loop_rejected", &CellFigures::loop_rejected},  {"maps", &CellFigures::maps},
+      {"merges", &CellFigures::merges},                {"relocalisations", &CellFigures::relocalisations}};
   for (const auto& [name, field] : fields) t += fmt::format(",{0}_median,{0}_min,{0}_max", name);
   t += "\n";
   for (const auto& q : suite.sequences)
@@ -209,6 +279,7 @@ std::string markdownTables(const Suite& suite, const BenchResult& r) {
     }
     t += "\n";
   }
+  t += backEndTable(suite, r);
   if (hasMethod(suite, "orbslam3") && hasMethod(suite, "aware")) {
     std::vector<std::string> ms = {"orbslam3", "aware"};
     if (hasMethod(suite, "paper")) ms.push_back("paper");

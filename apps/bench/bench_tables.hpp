@@ -16,6 +16,10 @@ struct CellFigures {
   double tracked_share = 0, ate_rmse = 0, ate_std = 0, rpe_rmse = 0, rpe_std = 0, rpe_rot_deg = 0;
   double point_line_share = 0, ms_per_frame = 0, lines_ms = 0, fps = 0;
   int lost_events = 0;
+  // The back end: loop.loops_closed, loop.candidates, loop.rejected, atlas.maps, atlas.merges (or
+  // atlas.maps_merged), relocalisations
+  // (NaN when stats.json has no such entry, e.g. atlas.* of a build without the Atlas).
+  double loops_closed = 0, loop_candidates = 0, loop_rejected = 0, maps = 0, merges = 0, relocalisations = 0;
 };
 CellFigures figuresOf(const nlohmann::json& stats);
 

@@ -21,7 +21,8 @@ std::string SequenceSpec::renderedName() const {
 }
 
 const std::vector<std::string>& builtInMethodNames() {
-  static const std::vector<std::string> names = {"orbslam3", "o3l", "never", "always", "aware", "paper", "oracle"};
+  static const std::vector<std::string> names = {"orbslam3", "o3l",    "never",  "always",
+                                                 "aware",    "paper",  "oracle", "no-loop"};
   return names;
 }
 
@@ -31,12 +32,13 @@ MethodSpec builtInMethod(const std::string& name) {
   if (name == "never" || name == "always" || name == "aware") return {name, {"--lines", name}};
   if (name == "paper") return {name, {"--preset", "paper", "--lines", "aware"}};
   if (name == "oracle") return {name, {"--lines", "aware", "--detections", "{sequence}/detections.txt"}};
+  if (name == "no-loop") return {name, {"--lines", "aware", "--no-loop"}};
   throw std::invalid_argument(
       fmt::format("unknown method '{}': expected one of {}", name, fmt::join(builtInMethodNames(), ", ")));
 }
 
 const std::vector<std::string>& builtInSuiteNames() {
-  static const std::vector<std::string> names = {"paper", "quick", "validation", "dynamic"};
+  static const std::vector<std::string> names = {"paper", "quick", "validation", "dynamic", "backend", "false_loops"};
   return names;
 }
 
@@ -57,6 +59,18 @@ SequenceSpec simSequence(const std::string& preset, double seconds, std::uint64_
   s.scene_seed = scene_seed;
   s.name = seed == 1 && !scene_seed ? preset : fmt::format("{}:{}", preset, seed);
   return s;
+}
+
+// The presets with people walking or sitting and no revisit (no loop motion, no kidnap).
+std::vector<std::string> falseLoopPresets() {
+  std::vector<std::string> v;
+  for (const auto& p : sim::presetNames()) {
+    sim::SimOptions o;
+    sim::applyPreset(p, o);
+    const bool people = o.actors.behaviour == "walking" || o.actors.behaviour == "sitting";
+    if (people && o.actors.count > 0 && o.motion != "loop" && o.kidnaps.empty()) v.push_back(p);
+  }
+  return v;
 }
 
 }  // namespace
@@ -89,6 +103,21 @@ Suite builtInSuite(const std::string& name) {
       s.sequences.push_back(simSequence(p, 30));
     s.methods = {builtInMethod("orbslam3"), {"oracle", {"--lines", "never", "--detections", "{sequence}/detections.txt"}},
                  {"yolo", {"--lines", "never"}}};
+  } else if (name == "backend") {
+    // Loop closing, relocalisation, new maps and merging (issue 19): revisits of the office (loop_*), the real
+    // fr2/desk path around two desks, a camera kidnapped twice into mapped parts of the room, a low-texture room;
+    // with and without loop closing. Each sim sequence at its preset's length (docs/sim.md).
+    for (const auto& [p, seconds] : std::initializer_list<std::pair<const char*, double>>{
+             {"loop_static", 30}, {"loop_walking", 30}, {"loop_desk", 99}, {"kidnap_static", 46},
+             {"kidnap_walking", 46}, {"lowtex_walking", 30}})
+      s.sequences.push_back(simSequence(p, seconds));
+    s.methods = methods({"aware", "no-loop"});
+  } else if (name == "false_loops") {
+    // No false loop with people in view: every preset with walking or sitting people whose camera never comes back
+    // to a place it left (loop and kidnap presets have true revisits: suite backend), seeds 1-10, 20 s each.
+    for (const auto& p : falseLoopPresets())
+      for (std::uint64_t seed = 1; seed <= 10; ++seed) s.sequences.push_back(simSequence(p, 20, seed));
+    s.methods = methods({"aware"});
   } else {
     throw std::invalid_argument(
         fmt::format("unknown suite '{}': expected one of {} or a suite file (.yaml)", name,

@@ -36,11 +36,13 @@ struct Suite {
 };
 
 // orbslam3 (ORB-SLAM3-like: --no-dynamic --lines never), o3l (--no-dynamic --lines always), never, always,
-// aware (ours, the defaults), paper (--preset paper), oracle (aware with the sim's own person boxes).
+// aware (ours, the defaults), paper (--preset paper), oracle (aware with the sim's own person boxes), no-loop
+// (aware without loop closing).
 const std::vector<std::string>& builtInMethodNames();
 MethodSpec builtInMethod(const std::string& name);  // throws std::invalid_argument naming the known ones
 // paper (the README's tables), quick (two short sequences, a smoke test), validation (the held-back harder sim,
-// docs/sim.md), dynamic (removal with the detector against the sim's boxes).
+// docs/sim.md), dynamic (removal with the detector against the sim's boxes), backend (loops, kidnaps, new maps
+// and merging, with and without loop closing), false_loops (every preset with people and no revisit, seeds 1-10).
 const std::vector<std::string>& builtInSuiteNames();
 Suite builtInSuite(const std::string& name);  // throws std::invalid_argument naming the known ones
 // A suite file; bad content is an InputError naming the file, the line and what was expected.

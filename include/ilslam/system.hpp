@@ -24,6 +24,7 @@
 #include "loop/keyframe_database.hpp"
 #include "loop/loop_closer.hpp"
 #include "loop/vocabulary.hpp"
+#include "map/map_file.hpp"
 #include "ilslam/map_snapshot.hpp"
 #include "mapping/local_mapper.hpp"
 #include "track/tracker.hpp"
@@ -62,6 +63,10 @@ struct SystemSettings {
   // descriptors against tracking.relocalisation_candidates keyframes instead (with a warning). `ilslam run` defaults
   // to the shipped vocabulary/ilslam_orb_vocab.bin.
   std::filesystem::path vocabulary;
+  // A map file (System::saveMap, docs/slam.md "Map files") to start from: the first frames relocalise in it, and
+  // mapping goes on into it (tracking.localization_only: tracking only, the map stays as loaded). Needs the
+  // vocabulary; a map made with another camera, pyramid or vocabulary is refused (InputError).
+  std::filesystem::path load_map;
   DynamicSettings dynamic;           // removal of keypoints on moving objects (enabled = false: ORB-SLAM3-like)
   DetectorSettings detector;
   bool collect_removal_details = false;  // fill TrackOutput::raw_points / removal / lines (evaluation, pictures)
@@ -117,6 +122,8 @@ struct SystemStats {
   std::size_t frames = 0, frames_tracked = 0, keyframes = 0, map_points = 0, map_lines = 0;
   std::size_t frames_weak = 0;  // of frames_tracked: posed by weak tracking (few inliers or the motion model)
   int lost_events = 0, weak_events = 0, relocalisations = 0, dynamic_points_culled = 0;
+  int maps = 0;  // maps of the atlas now (started, the first included, less those merged into others)
+  int maps_started = 0;  // new maps started after a loss
   MappingStats mapping;
   LoopStats loop;
 };
@@ -143,17 +150,32 @@ class System {
 
   // Every tracked frame, camera-to-world, composed with the final pose of its reference keyframe.
   Trajectory cameraTrajectory() const;
+  // The atlas map of each cameraTrajectory() entry (after merges), in the same order.
+  std::vector<int> cameraTrajectoryMaps() const;
+  // The keyframes made in this run (a loaded map's own keyframes are in its file, not in this run's trajectory).
   Trajectory keyFrameTrajectory() const;
   SystemStats stats() const;
   // A copy of the map as it is now: points with their colour, lines, keyframe poses (and images with
   // keyframe_image_step), for export and viewers; safe while the system runs.
   MapSnapshot mapSnapshot() const;
   const SystemSettings& settings() const { return settings_; }
+  // Writes the map (every keyframe, point and line, the graphs and id counters) to a map file, through a temporary
+  // file and a rename. Only after shutdown() (std::logic_error before: the map must not change while it is
+  // written); throws std::runtime_error naming the file when it cannot be written.
+  MapFileInfo saveMap(const std::filesystem::path& file) const;
+  // What the constructor loaded from settings.load_map (ms: reading, checks and the keyframe database); none without.
+  const std::optional<MapFileInfo>& loadedMap() const { return loaded_map_; }
+  // What a map file must match to be loaded by this system: camera, bf, ORB pyramid, vocabulary.
+  MapFileHeader mapFileHeader() const;
+  // The map itself, read-only (tests, tools): only after shutdown(), when nothing changes it any more.
+  const Map& map() const { return *map_; }
 
  private:
   // Loads settings_.vocabulary and hands it with the keyframe database to tracking and mapping; a missing file only
   // warns (brute-force relocalisation), a corrupt one throws InputError.
   void loadVocabulary();
+  // settings_.load_map into the empty map and the keyframe database; tracking then starts by relocalising.
+  void loadMap(const std::filesystem::path& file);
   // LSD lines of a frame with their samples' flow into the previous frame (before dynamic removal).
   struct LineCandidates {
     std::vector<LineFeature> lines;
@@ -196,6 +218,8 @@ class System {
   DetectionMemory detection_memory_;  // missed detections held for a few frames
   cv::Mat prev_gray_, prev_mask_, prev_depth_;
   FeatureMode last_mode_ = FeatureMode::Point;
+  std::optional<MapFileInfo> loaded_map_;
+  std::uint64_t first_own_keyframe_id_ = 0;  // keyframes below it came from the loaded map
 };
 
 }  // namespace ilslam

@@ -446,6 +446,7 @@ bool LoopCloser::computeCorrection(const KeyFramePtr& kf) {
     spdlog::debug("loop: keyframe {} (t {:.2f}) -> {} (t {:.2f}): {} bow, {} ransac, {} final matches", kf->id,
                   kf->timestamp, cand->id, cand->timestamp, n_bow, r.inliers, total);
     match_kf_ = cand;
+    merge_ = cand->mapId() != kf->mapId();
     corrected_T_cw_ = T_corr;
     current_matches_ = std::move(kept);
     loop_points_ = std::move(loop_points);
@@ -477,6 +478,7 @@ void LoopCloser::correctLoop(const KeyFramePtr& kf) {
   };
   {
     std::lock_guard<std::mutex> lock(map_.updateMutex());
+    if (merge_) alignMapsForMerge(kf);
     kf->updateConnections();
     connected = kf->covisible();
     connected.push_back(kf.get());
@@ -528,8 +530,11 @@ void LoopCloser::correctLoop(const KeyFramePtr& kf) {
     }
   }
 
-  // Essential graph: spanning tree, loop connections, earlier loops, strong covisibility.
-  const auto kfs = map_.keyFrames();
+  // Essential graph of the current keyframe's map: spanning tree, loop connections, earlier loops, strong
+  // covisibility. The atlas's other maps are not concerned.
+  std::vector<KeyFramePtr> kfs;
+  for (const auto& f : map_.keyFrames())
+    if (f->mapId() == kf->mapId()) kfs.push_back(f);
   std::map<KeyFrame*, std::size_t, KeyFrameIdLess> index;
   std::vector<Eigen::Isometry3d> T(kfs.size()), before(kfs.size());
   std::vector<char> fixed(kfs.size(), 0);
@@ -610,12 +615,19 @@ void LoopCloser::correctLoop(const KeyFramePtr& kf) {
   }
   {
     std::lock_guard<std::mutex> l(stats_mutex_);
-    ++stats_.loops_closed;
-    stats_.loops.emplace_back(kf->timestamp, match_kf_->timestamp);
+    if (merge_) {
+      ++stats_.maps_merged;
+      stats_.merges.emplace_back(kf->timestamp, match_kf_->timestamp);
+    } else {
+      ++stats_.loops_closed;
+      stats_.loops.emplace_back(kf->timestamp, match_kf_->timestamp);
+    }
   }
-  spdlog::info("loop closed: keyframe {} (t {:.2f} s) with keyframe {} (t {:.2f} s), {} keyframes corrected, {} "
-               "pose-graph edges",
-               kf->id, kf->timestamp, match_kf_->id, match_kf_->timestamp, connected.size(), edges.size());
+  spdlog::info("{}: keyframe {} (t {:.2f} s) with keyframe {} (t {:.2f} s), {} keyframes corrected, {} pose-graph "
+               "edges",
+               merge_ ? "maps merged" : "loop closed", kf->id, kf->timestamp, match_kf_->id, match_kf_->timestamp,
+               connected.size(), edges.size());
+  merge_ = false;
   last_loop_kf_id_ = kf->id;
   match_kf_.reset();
   current_matches_.clear();
@@ -628,6 +640,52 @@ void LoopCloser::correctLoop(const KeyFramePtr& kf) {
     if (threaded_) gba_thread_ = std::thread([this, id = kf->id] { runGlobalBundleAdjustment(id); });
     else runGlobalBundleAdjustment(kf->id);
   }
+}
+
+void LoopCloser::alignMapsForMerge(const KeyFramePtr& kf) {
+  const int older = std::min(kf->mapId(), match_kf_->mapId()), newer = std::max(kf->mapId(), match_kf_->mapId());
+  const bool current_moves = kf->mapId() == newer;
+  // X_match_map = S X_current_map: the current keyframe's pose in its own map against its pose in the match's map.
+  const Eigen::Isometry3d S_cm = corrected_T_cw_.inverse() * kf->pose();
+  const Eigen::Isometry3d S = current_moves ? S_cm : S_cm.inverse();  // the newer map's frame to the older one's
+  std::vector<KeyFramePtr> moving;
+  std::set<const KeyFrame*> moving_set;
+  std::set<std::uint64_t> moving_ids;
+  auto take = [&](const KeyFramePtr& k) {
+    if (k->mapId() != newer || !moving_set.insert(k.get()).second) return;
+    moving.push_back(k);
+    moving_ids.insert(k->id);
+  };
+  for (const auto& k : map_.allKeyFrames()) take(k);
+  for (const auto& k : mapper_.queuedKeyFrames()) take(k);  // made by tracking, not yet in the map
+  for (const auto& p : map_.mapPoints())
+    if (!p->isBad() && moving_set.count(p->reference())) p->setPosition(S * p->position());
+  for (const auto& l : map_.mapLines())
+    if (!l->isBad() && moving_ids.count(l->first_keyframe_id)) l->setEndpoints(S * l->start(), S * l->end());
+  for (const auto& k : moving) {
+    k->setPose(k->pose() * S.inverse());
+    k->setMapId(older);
+    k->setAnchor(false);  // the older map's anchor holds the merged map
+  }
+  for (const auto& k : moving)
+    if (!k->isBad())
+      for (const auto& p : k->validMapPoints()) p->updateNormalAndDepth();
+  // Re-root the moved map's spanning tree at its keyframe of the match, below the other one.
+  KeyFrame* b = current_moves ? kf.get() : match_kf_.get();
+  KeyFrame* a = current_moves ? match_kf_.get() : kf.get();
+  std::vector<KeyFrame*> path{b};
+  while (KeyFrame* up = path.back()->parent()) path.push_back(up);
+  for (std::size_t i = path.size() - 1; i > 0; --i) {
+    KeyFrame *up = path[i], *down = path[i - 1];
+    up->eraseChild(down);
+    up->setParent(down);
+    down->addChild(up);
+  }
+  b->setParent(a);
+  a->addChild(b);
+  corrected_T_cw_ = kf->pose();  // both maps in one frame now: the match leaves no correction for the keyframe
+  spdlog::debug("merge: map {} moved into map {} ({} keyframes, {:.3f} m, {:.2f} deg)", newer, older, moving.size(),
+                S.translation().norm(), Eigen::AngleAxisd(S.rotation()).angle() * 180 / M_PI);
 }
 
 void LoopCloser::stopGlobalBundleAdjustment() {

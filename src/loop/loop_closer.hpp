@@ -40,6 +40,8 @@ struct LoopStats {
   std::size_t candidates = 0;       // consistent candidates that went to geometric verification
   std::size_t rejected = 0;         // of them, rejected by it
   std::size_t loops_closed = 0;
+  std::size_t maps_merged = 0;      // verified matches between two maps of the atlas: the newer one merged
+  std::vector<std::pair<double, double>> merges;  // (current keyframe's stamp, matched keyframe's stamp) of each merge
   std::size_t global_ba_runs = 0, global_ba_aborted = 0;
   double global_ba_ms = 0;          // total wall time of the finished global BAs (optimisation and merge)
   std::vector<std::pair<double, double>> loops;  // (current keyframe's stamp, loop keyframe's stamp) of each loop
@@ -90,6 +92,10 @@ class LoopCloser {
   bool detectLoop(const KeyFramePtr& kf);
   bool computeCorrection(const KeyFramePtr& kf);
   void correctLoop(const KeyFramePtr& kf);
+  // A verified match between two maps: the newer map moves rigidly into the older one's frame and takes its id, its
+  // spanning tree re-rooted at its keyframe of the match and hung below the other; correctLoop then welds them
+  // (fusion, essential graph, global BA). Under the map-update lock, local mapping paused.
+  void alignMapsForMerge(const KeyFramePtr& kf);
   void runGlobalBundleAdjustment(std::uint64_t loop_kf_id);
   void stopGlobalBundleAdjustment();
   void releaseCandidates();
@@ -114,6 +120,7 @@ class LoopCloser {
   // The accepted loop: keyframe, corrected pose of the current keyframe, matched points (current keypoint -> loop
   // point) and the loop neighbourhood's points.
   KeyFramePtr match_kf_;
+  bool merge_ = false;  // match_kf_ is in another map than the current keyframe
   Eigen::Isometry3d corrected_T_cw_ = Eigen::Isometry3d::Identity();
   std::vector<MapPointPtr> current_matches_;
   std::vector<MapPointPtr> loop_points_;

@@ -15,9 +15,34 @@
 
 namespace ilslam {
 
+// Everything a keyframe is made of, as a map file stores it (src/map/map_file): the restore constructor below builds
+// a keyframe from it without a Frame. Covisibility, the spanning tree and point associations are set afterwards.
+struct KeyFrameData {
+  std::uint64_t id = 0, frame_id = 0;
+  double timestamp = 0;
+  const SensorModel* sensor = nullptr;
+  std::vector<cv::KeyPoint> keys;
+  cv::Mat descriptors;  // keys.size() x 32 CV_8U
+  std::vector<float> depth, u_right;  // keys.size() each
+  FeatureMode mode = FeatureMode::Point;
+  std::vector<LineFeature> lines;
+  std::vector<cv::Vec3b> colours;  // empty or keys.size()
+  BowVector bow;
+  FeatureVector bow_features;
+  float dynamic_fraction = 0;
+  Eigen::Isometry3d T_cw = Eigen::Isometry3d::Identity();
+  int map_id = 0;
+  bool anchor = false;
+  bool bad = false;  // culled: out of the graphs, placed through T_cp relative to its parent
+  Eigen::Isometry3d T_cp = Eigen::Isometry3d::Identity();
+};
+
 class KeyFrame {
  public:
   KeyFrame(std::uint64_t id, const Frame& frame);
+  // A keyframe restored from a map file (no images kept). Throws std::invalid_argument when the per-keypoint
+  // vectors disagree in size or there is no sensor.
+  explicit KeyFrame(KeyFrameData data);
 
   const std::uint64_t id;
   const std::uint64_t frame_id;

@@ -82,6 +82,19 @@ void Map::clear() {
   next_line_id_ = 0;
   next_kf_id_ = 0;
   next_point_id_ = 0;
+  next_map_id_ = 1;
+}
+
+void Map::reserveIds(std::uint64_t keyframe, std::uint64_t point, std::uint64_t line, int map) {
+  auto raise = [](auto& counter, auto value) {
+    auto current = counter.load();
+    while (current < value && !counter.compare_exchange_weak(current, value)) {
+    }
+  };
+  raise(next_kf_id_, keyframe);
+  raise(next_point_id_, point);
+  raise(next_line_id_, line);
+  raise(next_map_id_, map);
 }
 
 }  // namespace ilslam

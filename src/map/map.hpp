@@ -34,6 +34,16 @@ class Map {
   std::uint64_t nextKeyFrameId() { return next_kf_id_++; }
   std::uint64_t nextMapPointId() { return next_point_id_++; }
   std::uint64_t nextMapLineId() { return next_line_id_++; }
+  // The atlas: every keyframe carries the id of its map (KeyFrame::mapId). Map 0 is the first; tracking takes a new
+  // id when it starts a new map after a loss, and a merge moves a map's keyframes into an older map.
+  int newMapId() { return next_map_id_++; }
+  int mapsCreated() const { return next_map_id_.load(); }
+  // Counters past loaded content (a map file's ids); never lowers them.
+  void reserveIds(std::uint64_t keyframe, std::uint64_t point, std::uint64_t line, int map);
+  // The ids the counters give next, without taking them (a map file stores them).
+  std::uint64_t peekNextKeyFrameId() const { return next_kf_id_.load(); }
+  std::uint64_t peekNextMapPointId() const { return next_point_id_.load(); }
+  std::uint64_t peekNextMapLineId() const { return next_line_id_.load(); }
 
   // Held exclusively while an optimisation writes its results, shared by tracking while it reads the map.
   std::mutex& updateMutex() { return update_mutex_; }
@@ -45,6 +55,7 @@ class Map {
   std::set<MapPointPtr> points_;
   std::map<std::uint64_t, MapLinePtr> lines_;
   std::atomic<std::uint64_t> next_kf_id_{0}, next_point_id_{0}, next_line_id_{0};
+  std::atomic<int> next_map_id_{1};
 };
 
 }  // namespace ilslam

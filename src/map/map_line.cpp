@@ -66,6 +66,18 @@ double MapLine::foundRatio() const {
   std::lock_guard<std::mutex> l(mutex_);
   return static_cast<double>(found_) / visible_;
 }
+int MapLine::visibleCount() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  return visible_;
+}
+int MapLine::foundCount() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  return found_;
+}
+void MapLine::restoreCounts(int visible, int found) {
+  std::lock_guard<std::mutex> l(mutex_);
+  visible_ = visible, found_ = found;
+}
 
 bool MapLine::isBad() const {
   std::lock_guard<std::mutex> l(mutex_);

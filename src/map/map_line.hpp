@@ -33,6 +33,9 @@ class MapLine {
   void increaseVisible(int n = 1);
   void increaseFound(int n = 1);
   double foundRatio() const;
+  int visibleCount() const;
+  int foundCount() const;
+  void restoreCounts(int visible, int found);  // a line restored from a map file (before it is shared)
 
   bool isBad() const;
   void setBad();  // removes it from all observing keyframes

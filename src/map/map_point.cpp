@@ -13,6 +13,9 @@ bool KeyFrameIdLess::operator()(const KeyFrame* a, const KeyFrame* b) const { re
 MapPoint::MapPoint(std::uint64_t id_, const Eigen::Vector3d& p, KeyFrame* reference)
     : id(id_), first_keyframe_id(reference ? reference->id : 0), position_(p), reference_(reference) {}
 
+MapPoint::MapPoint(std::uint64_t id_, std::uint64_t first_kf, const Eigen::Vector3d& p, KeyFrame* reference)
+    : id(id_), first_keyframe_id(first_kf), position_(p), reference_(reference) {}
+
 Eigen::Vector3d MapPoint::position() const {
   std::lock_guard<std::mutex> l(mutex_);
   return position_;
@@ -161,6 +164,16 @@ int MapPoint::dynamicCount() const {
 int MapPoint::foundCount() const {
   std::lock_guard<std::mutex> l(mutex_);
   return found_;
+}
+
+int MapPoint::visibleCount() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  return visible_;
+}
+
+void MapPoint::restoreCounts(int visible, int found, int dynamic) {
+  std::lock_guard<std::mutex> l(mutex_);
+  visible_ = visible, found_ = found, dynamic_ = dynamic;
 }
 
 bool MapPoint::isBad() const {

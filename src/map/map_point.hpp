@@ -21,6 +21,8 @@ using Observations = std::map<KeyFrame*, std::size_t, KeyFrameIdLess>;
 class MapPoint {
  public:
   MapPoint(std::uint64_t id, const Eigen::Vector3d& position, KeyFrame* reference);
+  // A point restored from a map file: its first keyframe may differ from its reference one (culled since).
+  MapPoint(std::uint64_t id, std::uint64_t first_keyframe_id, const Eigen::Vector3d& position, KeyFrame* reference);
 
   const std::uint64_t id;
   const std::uint64_t first_keyframe_id;
@@ -59,6 +61,9 @@ class MapPoint {
   // Seen on a moving object's surface at least 3 times and more often than matched: the point belongs to the object.
   static bool onMovingObject(const MapPoint& p) { return p.dynamicCount() >= 3 && p.dynamicCount() > p.foundCount(); }
   int foundCount() const;
+  int visibleCount() const;
+  // The tracking statistics of a point restored from a map file (before it is shared).
+  void restoreCounts(int visible, int found, int dynamic);
 
   bool isBad() const;
   void setBad();  // removes it from all observing keyframes

@@ -57,6 +57,14 @@ std::vector<Setting> declare() {
               "weak tracking keeps the frame's own pose with at least this many inliers, else the motion model's"),
       integer("tracking", "weak_max_frames", ILSLAM_FIELD(tracking.weak_max_frames), 0, kMany, "frames",
               "weak tracking lasts at most this many frames in a row, then tracking is lost (0: no weak state)"),
+      boolean("tracking", "new_map_on_loss", ILSLAM_FIELD(tracking.new_map_on_loss),
+              "lost and not relocalised: start a new map of the atlas at the last pose (loop closing merges it)"),
+      integer("tracking", "new_map_after_unmapped_frames", ILSLAM_FIELD(tracking.new_map_after_unmapped_frames), 0,
+              kMany, "frames",
+              "a new map also after this many frames in a row that could start one but neither track nor relocalise"),
+      boolean("tracking", "localization_only", ILSLAM_FIELD(tracking.localization_only),
+              "track against the loaded map (load_map) without changing it: no keyframes, points or new maps "
+              "(--localization-only)"),
       // mapping: MappingSettings
       integer("mapping", "ba_window", ILSLAM_FIELD(mapping.ba_window), 1, 1000, "keyframes",
               "covisible keyframes optimised in local BA"),
@@ -213,6 +221,8 @@ std::vector<Setting> declare() {
               "local mapping inline after each frame: the same input gives the same output (--deterministic)"),
       text("", "vocabulary", ILSLAM_FIELD(vocabulary), "path",
            "bag-of-words vocabulary for relocalisation (docs/vocabulary.md; empty or missing: brute-force matching)"),
+      text("", "load_map", ILSLAM_FIELD(load_map), "path",
+           "a map file to start from (ilslam run --load-map; docs/slam.md \"Map files\"); empty: a new map"),
   };
   for (const char* k : {"fx", "fy", "cx", "cy"})
     for (auto& s : t)

@@ -13,6 +13,11 @@ struct PresetDef {
   const char* scene;
   const char* behaviour;
   const char* motion;
+  double seconds = 0;             // 0: keep the options' length
+  const char* kidnaps = "";       // gaps without frames (parseKidnaps), for relocalisation tests
+  const char* camera = "";        // intrinsics preset (fr1, fr2, fr3); "": keep the options'
+  bool trajectory_in_world = false;
+  const char* synthetic_motion = "";  // when a tum:NAME path is missing
 };
 
 const PresetDef kPresets[] = {
@@ -25,6 +30,13 @@ const PresetDef kPresets[] = {
     {"lowtex_walking", "lowtex", "walking", "xyz"},     {"lowtex_static", "lowtex", "none", "xyz"},
     // Loop closing (docs/slam.md "Loop closing"): around the office and back to the start every 20 s, photo textures.
     {"loop_static", "office", "none", "loop"},          {"loop_walking", "office", "walking", "loop"},
+    // Kidnapped camera (relocalisation, new maps and merging): the loop motion, with two gaps after its first full
+    // turn, so that the camera reappears in a part of the room it has mapped (108 and 126 deg further round).
+    {"kidnap_static", "office", "none", "loop", 46, "22:6,34:7"},
+    {"kidnap_walking", "office", "walking", "loop", 46, "22:6,34:7"},
+    // The real fr2/desk path (99 s around two desks, back past its start at 85-92 s), in the "desk" scene built in
+    // the frame of its ground truth (docs/sim.md "The desk scene").
+    {"loop_desk", "desk", "none", "tum:fr2_desk", 99, "", "fr2", true, "xyz"},
 };
 
 struct HardPresetDef {
@@ -91,7 +103,12 @@ void applyPreset(const std::string& name, SimOptions& o) {
       o.actors.behaviour = p.behaviour;
       o.motion = p.motion;
       // The office's walls are plain paint but for a poster or two; facing them in turn needs the photo detail.
-      if (o.motion == "loop") o.photo_textures = true;
+      if (o.motion == "loop" || o.scene == "desk") o.photo_textures = true;
+      if (p.seconds > 0) o.seconds = p.seconds;
+      o.kidnaps = parseKidnaps(p.kidnaps);
+      if (*p.camera) o.camera = tumCameraPreset(p.camera);
+      o.trajectory_in_world = p.trajectory_in_world;
+      if (*p.synthetic_motion) o.synthetic_motion = p.synthetic_motion;
       return;
     }
   for (const auto& p : kHardPresets)

@@ -288,9 +288,10 @@ Scene makeScene(const std::string& name, std::uint64_t seed, const PhotoLibrary*
   if (name == "lowtex") return makeLowTexture(seed);
   if (name == "lab") return makeLab(seed, photos);
   if (name == "corridor") return makeCorridor(seed, photos);
-  throw std::invalid_argument("unknown scene '" + name + "' (expected office, lowtex, lab or corridor)");
+  if (name == "desk") return makeDesk(seed, photos);
+  throw std::invalid_argument("unknown scene '" + name + "' (expected office, lowtex, lab, corridor or desk)");
 }
 
-std::vector<std::string> sceneNames() { return {"office", "lowtex", "lab", "corridor"}; }
+std::vector<std::string> sceneNames() { return {"office", "lowtex", "lab", "corridor", "desk"}; }
 
 }  // namespace ilslam::sim

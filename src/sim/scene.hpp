@@ -62,7 +62,8 @@ void addBox(std::vector<Quad>& quads, const Eigen::Vector3d& centre, const Eigen
 Scene makeScene(const std::string& name, std::uint64_t seed);
 // With photographs (posters, wall and floor detail, the view through windows; null: procedural textures only), and
 // the scenes that need them: "lab" (a 7 x 12 m open office, far wall beyond the depth range, windows with a
-// distant view) and "corridor" (2.6 x 18 m, its far end beyond range). Throws std::invalid_argument.
+// distant view), "corridor" (2.6 x 18 m, its far end beyond range) and "desk" (two desks in a 5.4 x 5.6 m room, in
+// the frame of the fr2/desk ground truth, for its real path). Throws std::invalid_argument.
 Scene makeScene(const std::string& name, std::uint64_t seed, const PhotoLibrary* photos);
 std::vector<std::string> sceneNames();
 

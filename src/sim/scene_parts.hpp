@@ -35,4 +35,5 @@ namespace ilslam::sim {
 // The scenes of scenes_extra.cpp (see makeScene).
 Scene makeLab(std::uint64_t seed, const PhotoLibrary* photos);
 Scene makeCorridor(std::uint64_t seed, const PhotoLibrary* photos);
+Scene makeDesk(std::uint64_t seed, const PhotoLibrary* photos);
 }  // namespace ilslam::sim

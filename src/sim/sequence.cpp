@@ -11,6 +11,7 @@
 #include <fstream>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -104,6 +105,12 @@ void writePng(const fs::path& file, const cv::Mat& img) {
 
 std::string stampName(double t) { return fmt::format("{:.6f}.png", t); }
 
+nlohmann::ordered_json kidnapsJson(const std::vector<Kidnap>& kidnaps) {
+  nlohmann::ordered_json j = nlohmann::json::array();
+  for (const auto& k : kidnaps) j.push_back({{"start_s", k.start_s}, {"duration_s", k.duration_s}});
+  return j;
+}
+
 nlohmann::ordered_json settingsJson(const SimOptions& o) {
   const auto& d = o.depth_sensor;
   const auto& r = o.rgb_sensor;
@@ -113,6 +120,8 @@ nlohmann::ordered_json settingsJson(const SimOptions& o) {
           {"motion", o.trajectory.empty() ? o.motion : "trajectory"},
           {"trajectory", o.trajectory.string()},
           {"clock", o.clock.string()},
+          {"trajectory_in_world", o.trajectory_in_world},
+          {"kidnaps", kidnapsJson(o.kidnaps)},
           {"seconds", o.seconds},
           {"seed", o.seed},
           {"camera",
@@ -208,7 +217,118 @@ void summariseCoverage(const std::vector<double>& stamps, const std::vector<RgbF
   r.share_frames_over_60 = frames.empty() ? 0.0 : static_cast<double>(over) / frames.size();
 }
 
+// Removes the frames of each gap from the clock (stamps since the first rgb frame in [start, end)) and records
+// what was cut; every gap must leave a frame between its end and the next gap (or the sequence's end).
+std::vector<SimResult::Gap> cutKidnaps(const std::vector<Kidnap>& kidnaps, Clock& clock) {
+  std::vector<SimResult::Gap> gaps;
+  if (kidnaps.empty() || clock.rgb.empty()) return gaps;
+  const double t0 = clock.rgb.front();
+  for (std::size_t i = 0; i < kidnaps.size(); ++i) {
+    const Kidnap& k = kidnaps[i];
+    SimResult::Gap g;
+    g.kidnap = k;
+    auto inside = [&](double s) { return s - t0 >= k.start_s && s - t0 < k.end_s(); };
+    // Pairs (an rgb frame and its depth partner within 20 ms) go together: a pair is cut when either stamp lies in
+    // the gap, so that the frames either side keep their partners.
+    auto partner = [](const std::vector<double>& v, double s) -> std::optional<double> {
+      const auto it = std::lower_bound(v.begin(), v.end(), s);
+      std::optional<double> best;
+      if (it != v.end()) best = *it;
+      if (it != v.begin() && (!best || s - *(it - 1) < *best - s)) best = *(it - 1);
+      if (best && std::abs(*best - s) > 0.02) best.reset();
+      return best;
+    };
+    std::vector<double> cut_rgb;
+    for (double s : clock.rgb) {
+      const auto d = partner(clock.depth, s);
+      if (inside(s) || (d && inside(*d))) cut_rgb.push_back(s);
+    }
+    auto rgbCut = [&](double s) { return std::binary_search(cut_rgb.begin(), cut_rgb.end(), s); };
+    const auto n_depth = clock.depth.size();
+    std::erase_if(clock.depth, [&](double s) {
+      const auto r = partner(clock.rgb, s);
+      return inside(s) || (r && rgbCut(*r));
+    });
+    g.depth_removed = n_depth - clock.depth.size();
+    const auto n_rgb = clock.rgb.size();
+    std::erase_if(clock.rgb, rgbCut);
+    g.rgb_removed = n_rgb - clock.rgb.size();
+    const auto after = std::lower_bound(clock.rgb.begin(), clock.rgb.end(), t0 + k.end_s());
+    const double next = i + 1 < kidnaps.size() ? kidnaps[i + 1].start_s : std::numeric_limits<double>::infinity();
+    if (after == clock.rgb.end() || *after - t0 >= next)
+      throw std::invalid_argument(fmt::format("kidnap {}: no frame is left between its end ({:.6g} s) and {}",
+                                              kidnapText(k), k.end_s(),
+                                              std::isfinite(next) ? fmt::format("the next gap ({:.6g} s)", next)
+                                                                  : std::string("the end of the sequence")));
+    if (after == clock.rgb.begin())  // a gap within a frame pair of the start (its depth partner cut the first frame)
+      throw std::invalid_argument(fmt::format("kidnap {}: no frame is left before the gap", kidnapText(k)));
+    g.first_stamp_after = *after;
+    g.last_stamp_before = *(after - 1);
+    gaps.push_back(g);
+  }
+  return gaps;
+}
+
 }  // namespace
+
+std::string kidnapText(const Kidnap& k) { return fmt::format("{}:{}", k.start_s, k.duration_s); }
+
+void validateKidnaps(std::vector<Kidnap>& kidnaps, double seconds) {
+  for (const auto& k : kidnaps) {
+    if (!std::isfinite(k.start_s) || !std::isfinite(k.duration_s))
+      throw std::invalid_argument(fmt::format("kidnap {}: START and DURATION must be finite numbers of seconds",
+                                              kidnapText(k)));
+    if (k.start_s <= 0)
+      throw std::invalid_argument(fmt::format(
+          "kidnap {}: START must be > 0 s (seconds since the first frame; frames must come before the gap)",
+          kidnapText(k)));
+    if (k.duration_s <= 0)
+      throw std::invalid_argument(fmt::format("kidnap {}: DURATION must be > 0 s", kidnapText(k)));
+  }
+  std::sort(kidnaps.begin(), kidnaps.end(), [](const Kidnap& a, const Kidnap& b) { return a.start_s < b.start_s; });
+  for (std::size_t i = 1; i < kidnaps.size(); ++i)
+    if (kidnaps[i].start_s <= kidnaps[i - 1].end_s())
+      throw std::invalid_argument(fmt::format("kidnaps {} and {} overlap (or touch): give separate gaps, with frames "
+                                              "between them, or one longer gap",
+                                              kidnapText(kidnaps[i - 1]), kidnapText(kidnaps[i])));
+  if (!kidnaps.empty() && kidnaps.back().end_s() >= seconds)
+    throw std::invalid_argument(fmt::format("kidnap {}: the gap ends at {:.6g} s, not before the end of the "
+                                            "sequence ({:.6g} s): no frames would follow it (give a longer --seconds)",
+                                            kidnapText(kidnaps.back()), kidnaps.back().end_s(), seconds));
+}
+
+std::vector<Kidnap> parseKidnaps(const std::string& text) {
+  std::vector<Kidnap> kidnaps;
+  if (text.find_first_not_of(" \t") == std::string::npos) return kidnaps;  // none
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t end = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, end - start);
+    start = end + 1;
+    if (item.find_first_not_of(" \t") == std::string::npos) {
+      if (end == text.size() && !kidnaps.empty()) break;  // a trailing comma
+      throw std::invalid_argument(fmt::format("--kidnap '{}': an empty item (expected START:DURATION, e.g. 22:6)", text));
+    }
+    const std::size_t colon = item.find(':');
+    auto number = [&](const std::string& s, double& v) {
+      std::size_t used = 0;
+      try {
+        v = std::stod(s, &used);
+      } catch (const std::exception&) {
+        return false;
+      }
+      return s.find_first_not_of(" \t", used) == std::string::npos;
+    };
+    Kidnap k;
+    if (colon == std::string::npos || !number(item.substr(0, colon), k.start_s) ||
+        !number(item.substr(colon + 1), k.duration_s))
+      throw std::invalid_argument(fmt::format(
+          "--kidnap '{}': expected START:DURATION in seconds (e.g. 22:6 or 22:6,34:7), got '{}'", text, item));
+    kidnaps.push_back(k);
+  }
+  validateKidnaps(kidnaps, std::numeric_limits<double>::infinity());
+  return kidnaps;
+}
 
 SimResult renderSequence(const SimOptions& options, const fs::path& out, const ProgressCallback& progress) {
   const auto started = std::chrono::steady_clock::now();
@@ -236,7 +356,7 @@ SimResult renderSequence(const SimOptions& options, const fs::path& out, const P
   if (!o.trajectory.empty()) {
     const Trajectory tr = readTrajectory(o.trajectory);
     if (tr.size() < 2) throw InputError(o.trajectory, 0, "the camera trajectory needs at least 2 poses");
-    motion = makeTrajectoryMotion(tr, start);
+    motion = makeTrajectoryMotion(tr, o.trajectory_in_world ? tr.front().isometry() : start);
     const double span = tr.back().timestamp - tr.front().timestamp;
     if (!o.clock.empty()) {
       clock = fileClock(o.clock, std::numeric_limits<double>::infinity());
@@ -274,6 +394,9 @@ SimResult renderSequence(const SimOptions& options, const fs::path& out, const P
     clock = o.clock.empty() ? syntheticClock(o) : fileClock(o.clock, seconds);
   }
   if (clock.rgb.empty() || clock.depth.empty()) throw std::invalid_argument("the sequence has no frames");
+  std::vector<Kidnap> kidnaps = o.kidnaps;
+  validateKidnaps(kidnaps, seconds);
+  result.gaps = cutKidnaps(kidnaps, clock);
   const double t0 = clock.rgb.front();
   auto camTime = [&](double stamp) { return stamp - t0 + motion_time_offset; };
 
@@ -404,6 +527,7 @@ SimResult renderSequence(const SimOptions& options, const fs::path& out, const P
                               {"settings", settingsJson(o)},
                               {"rgb_frames", n_rgb},
                               {"depth_frames", n_depth},
+                              {"kidnaps", nlohmann::json::array()},
                               {"billboard_people", result.billboards},
                               {"person_sources", nlohmann::json::array()},
                               {"mean_people_coverage", result.mean_coverage},
@@ -417,6 +541,37 @@ SimResult renderSequence(const SimOptions& options, const fs::path& out, const P
                               {"notes", result.notes},
                               {"frames", frames}};
   for (const auto& c : cutouts) meta["person_sources"].push_back(c.source);
+  // Where each gap is, as times since the first rgb frame and as stamps: the camera "comes back" (reappears
+  // elsewhere) at first_stamp_after, the moment a relocalisation or a new map can start.
+  for (const auto& g : result.gaps) {
+    const Eigen::Isometry3d before = motion->pose(camTime(g.last_stamp_before));
+    const Eigen::Isometry3d after = motion->pose(camTime(g.first_stamp_after));
+    auto angleDeg = [](const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+      return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle() * 180 / M_PI;
+    };
+    // The earlier frame (from the start) most like the first one after the gap: least metres + radians apart.
+    double best = std::numeric_limits<double>::infinity(), best_stamp = 0, best_m = 0, best_deg = 0;
+    for (double s : clock.rgb) {
+      if (s >= t0 + g.kidnap.start_s) break;
+      const Eigen::Isometry3d T = motion->pose(camTime(s));
+      const double m = (T.translation() - after.translation()).norm(), deg = angleDeg(T, after);
+      if (m + deg * M_PI / 180 < best) best = m + deg * M_PI / 180, best_stamp = s, best_m = m, best_deg = deg;
+    }
+    meta["kidnaps"].push_back({{"start_s", g.kidnap.start_s},
+                               {"duration_s", g.kidnap.duration_s},
+                               {"end_s", g.kidnap.end_s()},
+                               {"start_stamp", roundStamp(t0 + g.kidnap.start_s)},
+                               {"end_stamp", roundStamp(t0 + g.kidnap.end_s())},
+                               {"last_stamp_before", g.last_stamp_before},
+                               {"first_stamp_after", g.first_stamp_after},
+                               {"rgb_frames_removed", g.rgb_removed},
+                               {"depth_frames_removed", g.depth_removed},
+                               {"jump_m", (after.translation() - before.translation()).norm()},
+                               {"jump_deg", angleDeg(before, after)},
+                               {"nearest_earlier_stamp", best_stamp},
+                               {"nearest_earlier_m", best_m},
+                               {"nearest_earlier_deg", best_deg}});
+  }
   writeText(out / "meta.json", meta.dump(1) + "\n");
 
   result.rgb_frames = n_rgb;

@@ -14,8 +14,24 @@
 
 namespace ilslam::sim {
 
+// A stretch cut out of a sequence ("kidnapping" the camera): no rgb or depth frame in [start_s, start_s +
+// duration_s), seconds since the first rgb frame. The camera keeps moving along its path during the gap, so the
+// first frame after it shows the camera somewhere else (ground truth is written for the gap too).
+struct Kidnap {
+  double start_s = 0, duration_s = 0;
+  double end_s() const { return start_s + duration_s; }
+};
+
+// "START:DURATION" or a comma-separated list of them ("22:6,34:7"), seconds. Throws std::invalid_argument naming
+// the bad item: not two numbers, not finite, START <= 0, DURATION <= 0, or gaps that overlap or touch.
+std::vector<Kidnap> parseKidnaps(const std::string& text);
+// The checks of parseKidnaps on a list (sorted by start first), and that every gap ends before `seconds` (the
+// sequence's length), so that frames follow it. Throws std::invalid_argument.
+void validateKidnaps(std::vector<Kidnap>& kidnaps, double seconds);
+std::string kidnapText(const Kidnap& k);  // "22:6"
+
 struct SimOptions {
-  std::string scene = "office";      // office | lowtex
+  std::string scene = "office";      // office | lowtex | lab | corridor | desk
   std::uint64_t scene_seed = 1;      // the room's textures and layout details
   ActorOptions actors;               // behaviour walking | sitting | none, kind, count
   // xyz | rpy | halfsphere | static | turn (facing each wall in turn, from Scene::turn_position) | tum:NAME (the
@@ -26,6 +42,10 @@ struct SimOptions {
   std::string tum_clock;             // take the real rgb/depth stamps of this fr3 recording (e.g. fr3_walking_rpy)
   std::filesystem::path trajectory;  // follow this TUM trajectory instead of the preset
   std::filesystem::path clock;       // take rgb/depth stamps from this associations file
+  // Use the trajectory's poses as they are, in the scene's world frame (the "desk" scene is built in the frame of
+  // the fr2/desk ground truth), instead of moving its first pose to the scene's start pose.
+  bool trajectory_in_world = false;
+  std::vector<Kidnap> kidnaps;       // gaps without frames (relocalisation tests), in seconds from the first frame
   double seconds = 30.0;
   std::uint64_t seed = 1;            // people, paths, jitter, noise
   PinholeCamera camera = tumCameraPreset("fr3");
@@ -69,6 +89,12 @@ struct SimResult {
   double max_box_coverage = 0;       // the union of the people's boxes, as a share of the image: the largest
   double longest_box_over_60_s = 0;  // and the longest stretch with boxes over 60 %
   std::size_t photos_used = 0;       // photo textures in the scene's library
+  struct Gap {                       // what each kidnap cut out (meta.json "kidnaps" has the same)
+    Kidnap kidnap;
+    double last_stamp_before = 0, first_stamp_after = 0;  // rgb stamps either side of the gap
+    std::size_t rgb_removed = 0, depth_removed = 0;
+  };
+  std::vector<Gap> gaps;
   double seconds_taken = 0;
   std::vector<std::string> notes;  // e.g. why no billboards were used
 };

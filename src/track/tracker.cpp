@@ -29,7 +29,16 @@ const char* toString(TrackingState s) {
 
 Tracker::Tracker(Map& map, LocalMapper& mapper, const TrackingSettings& settings, const LineSettings& lines,
                  const LineOptimisation& line_optimisation)
-    : map_(map), mapper_(mapper), settings_(settings), line_settings_(lines), line_optimisation_(line_optimisation) {}
+    : map_(map), mapper_(mapper), settings_(settings), line_settings_(lines), line_optimisation_(line_optimisation) {
+  if (settings_.localization_only) settings_.new_map_on_loss = false;  // no map is made, so weak tracking lasts
+}
+
+void Tracker::startFromLoadedMap() {
+  state_ = TrackingState::Lost;
+  reference_.reset();
+  last_.reset();
+  velocity_.reset();
+}
 
 Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   // The whole of tracking reads one consistent map: optimisations write their results, and keyframes leave the
@@ -59,7 +68,13 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
     // Weak tracking: too few inliers, or no pose at all (people fill the view, a blurred frame), shortly after good
     // tracking. The frame keeps a pose (its own when enough inliers support it, else the motion model's) and makes
     // no keyframe; tracking is lost only when this lasts longer than weak_max_frames.
-    weak = !ok && had_track && last_ && weak_frames_ < settings_.weak_max_frames;
+    // A frame rich enough to start a map that neither tracks nor relocalises shows a place the atlas does not know
+    // (the camera jumped, or turned to an unmapped view): after a few such frames in a row a new map starts at once
+    // instead of predicting poses for the rest of the weak stretch.
+    unmapped_frames_ = !matched && had_track && canStartMap(f) ? unmapped_frames_ + 1 : 0;
+    const bool unmapped = settings_.new_map_on_loss && settings_.new_map_after_unmapped_frames > 0 &&
+                          unmapped_frames_ >= settings_.new_map_after_unmapped_frames;
+    weak = !ok && had_track && last_ && weak_frames_ < settings_.weak_max_frames && !unmapped;
     if (weak) {
       ++weak_frames_;
       const bool own_pose = matched && !r.relocalised && r.inliers >= settings_.weak_min_inliers;
@@ -104,6 +119,12 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
                       f.id, f.timestamp, f.size(), f.excluded, matched, r.inliers);
       }
       velocity_.reset();
+      // The old map stays in the atlas for relocalisation and merging; the new one starts where the camera was last
+      // seen, so that the trajectory stays in one frame until a merge puts the new map in its true place.
+      if (settings_.new_map_on_loss && startNewMap(f)) {
+        ok = true;
+        r.keyframe = r.new_map = true;
+      }
     }
   }
   if (ok) state_ = TrackingState::Ok;
@@ -180,14 +201,30 @@ void Tracker::createPointFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t 
   f.outlier[i] = 0;
 }
 
-bool Tracker::initialize(Frame& f) {
+bool Tracker::startNewMap(Frame& f) {
+  if (!last_) return false;
+  const int id = map_.mapsCreated();  // only tracking takes map ids: this one is taken once the frame makes the map
+  if (!initialize(f, last_->T_cw, id)) return false;
+  map_.newMapId();
+  ++maps_started_;
+  weak_frames_ = unmapped_frames_ = 0;
+  spdlog::info("frame {} ({:.3f} s): tracking lost, map {} started", f.id, f.timestamp, id);
+  return true;
+}
+
+bool Tracker::canStartMap(const Frame& f) const {
   int with_depth = 0;
   for (float d : f.depth) with_depth += d > 0;
-  if (static_cast<int>(f.size()) < settings_.min_init_keypoints || with_depth < settings_.min_init_depth_keypoints)
-    return false;
-  f.T_cw = Eigen::Isometry3d::Identity();
+  return static_cast<int>(f.size()) >= settings_.min_init_keypoints && with_depth >= settings_.min_init_depth_keypoints;
+}
+
+bool Tracker::initialize(Frame& f, const Eigen::Isometry3d& T_cw, int map_id) {
+  if (settings_.localization_only || !canStartMap(f)) return false;
+  f.T_cw = T_cw;
   computeBoW(f);
   auto kf = std::make_shared<KeyFrame>(map_.nextKeyFrameId(), f);
+  kf->setMapId(map_id);
+  kf->setAnchor(true);
   for (std::size_t i = 0; i < f.size(); ++i)
     if (f.depth[i] > 0) createPointFromDepth(f, kf, i);
   for (std::size_t i = 0; i < f.lines.size(); ++i)
@@ -326,7 +363,7 @@ void Tracker::cullDynamicPoints(Frame& f) {
     const double z = (f.T_cw * p->position()).z();
     if (measured <= 0 || std::abs(measured - z) > 0.05 * z) continue;
     p->increaseDynamic();
-    if (MapPoint::onMovingObject(*p)) mapper_.requestCull(p);
+    if (MapPoint::onMovingObject(*p) && !settings_.localization_only) mapper_.requestCull(p);
   }
 }
 
@@ -381,6 +418,7 @@ int Tracker::trackLocalMap(Frame& f) {
 }
 
 bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
+  if (settings_.localization_only) return false;
   const std::size_t kfs = map_.keyFrameCount();
   const int ref_matches = reference_ ? reference_->trackedMapPoints(kfs <= 2 ? 2 : 3) : 0;
   // The ratio tests compare like with like: the frame's tracked map points against the reference's. Counting the
@@ -419,6 +457,7 @@ bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
 void Tracker::createKeyFrame(Frame& f) {
   computeBoW(f);
   auto kf = std::make_shared<KeyFrame>(map_.nextKeyFrameId(), f);
+  kf->setMapId(reference_ ? reference_->mapId() : 0);  // the map tracking is in (relocalisation may have changed it)
   for (std::size_t i = 0; i < f.size(); ++i)
     if (f.points[i] && !f.outlier[i]) kf->addMapPoint(f.points[i], i);
   // New points from depth, nearest first: all close ones, and at least `close_points_created` in any case.
@@ -496,11 +535,15 @@ bool Tracker::relocalise(Frame& f) {
   } else {
     candidates = bruteForceRelocalisationCandidates();
   }
+  spdlog::debug("frame {}: relocalisation, {} candidate keyframes", f.id, candidates.size());
   for (const auto& kf : candidates) {
     if (kf->isBad()) continue;
     std::vector<MapPointPtr> matches;
     const int n = bow ? searchByBoW(*kf, f, 0.75, matches) : matchByDescriptor(*kf, f, 0.75, matches);
-    if (n < 15 || !relocaliseFromMatches(f, *kf, matches)) continue;
+    const bool found = n >= 15 && relocaliseFromMatches(f, *kf, matches);
+    spdlog::debug("frame {}: relocalisation against keyframe {} (t {:.2f}): {} matches{}", f.id, kf->id, kf->timestamp,
+                  n, found ? ", relocalised" : "");
+    if (!found) continue;
     reference_ = kf;
     last_relocalisation_frame_ = f.id;
     ++relocalisations_;

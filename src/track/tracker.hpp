@@ -35,6 +35,15 @@ struct TrackingSettings {
   // Threaded mode: tracking waits after a new keyframe while more than this many wait for local mapping, so that
   // accuracy does not depend on the machine's speed (a slow machine would otherwise skip keyframes and BA).
   std::size_t max_queued_keyframes = 1;
+  // Lost (weak tracking ran out and relocalisation failed): start a new map of the atlas from the current frame, at
+  // the last known pose, and keep tracking; loop closing merges it into an older map when it recognises a place.
+  bool new_map_on_loss = true;
+  // ... and at once, without waiting for weak tracking to run out, after this many frames in a row that could start a
+  // map yet neither track nor relocalise (0: only when lost)
+  int new_map_after_unmapped_frames = 5;
+  // Localisation only (a loaded map, System's load_map): tracking never makes keyframes, map points or new maps, and
+  // asks local mapping for nothing; lost frames relocalise in the map.
+  bool localization_only = false;
 };
 
 struct TrackedFrameRecord {
@@ -57,6 +66,7 @@ class Tracker {
     Eigen::Isometry3d T_cw = Eigen::Isometry3d::Identity();
     bool keyframe = false;
     bool relocalised = false;
+    bool new_map = false;  // the frame started a new map of the atlas
     int inliers = 0;
     int line_inliers = 0;  // matched lines kept by the last optimisation (Point-Line frames)
     std::vector<char> line_matched;  // per frame line
@@ -74,13 +84,21 @@ class Tracker {
   void updateLastFrame();
   const Frame* lastFrame() const { return last_.get(); }
   int relocalisations() const { return relocalisations_; }
+  int mapsStarted() const { return maps_started_; }  // new maps after a loss (the first map not counted)
   // Bag-of-words place recognition: new keyframes get their BoW vectors and join the database, and relocalise()
   // takes its candidates from it (without: descriptor matching against `relocalisation_candidates` keyframes).
   // Both must outlive the tracker; call before the first frame.
   void setPlaceRecognition(const Vocabulary* vocabulary, KeyFrameDatabase* database);
+  // The map was loaded from a file (before the first frame): tracking starts lost, so that the first frames
+  // relocalise in that map (bag-of-words candidates) instead of starting a new one.
+  void startFromLoadedMap();
 
  private:
-  bool initialize(Frame& f);
+  // The first keyframe of a map (map_id) from a frame with enough keypoints with depth, at pose T_cw.
+  bool initialize(Frame& f, const Eigen::Isometry3d& T_cw = Eigen::Isometry3d::Identity(), int map_id = 0);
+  // A new map from f at the last frame's pose, under a new map id (false: f cannot start a map).
+  bool startNewMap(Frame& f);
+  bool canStartMap(const Frame& f) const;  // enough keypoints, with depth, for a map's first keyframe
   bool trackWithMotionModel(Frame& f);
   bool trackReferenceKeyFrame(Frame& f);
   bool relocalise(Frame& f);
@@ -125,8 +143,9 @@ class Tracker {
   std::uint64_t last_keyframe_frame_ = 0, last_relocalisation_frame_ = 0;
   std::vector<TrackedFrameRecord> records_;
   Eigen::Isometry3d last_T_c_ref_ = Eigen::Isometry3d::Identity();  // the last frame relative to its reference
-  int lost_events_ = 0, relocalisations_ = 0, weak_events_ = 0;
+  int lost_events_ = 0, relocalisations_ = 0, weak_events_ = 0, maps_started_ = 0;
   int weak_frames_ = 0;  // consecutive weak frames up to the current one
+  int unmapped_frames_ = 0;  // consecutive frames that could start a map but neither tracked nor relocalised
   int point_line_run_ = 0;  // consecutive Point-Line frames up to the current one
   void cullDynamicPoints(Frame& f);
 };

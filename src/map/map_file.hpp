@@ -1,0 +1,70 @@
+#pragma once
+// Map files: the whole map (every keyframe, culled ones too, map points, map lines, covisibility weights, the
+// spanning tree, the id counters) in a versioned little-endian binary format, so that a later run can localise in
+// it or go on mapping into it. Layout and rules in docs/slam.md "Map files".
+//
+// The header names what the map only fits: the camera (size, intrinsics, distortion), the virtual baseline bf, the
+// ORB pyramid (levels, scale factor) and the vocabulary (word count and a fingerprint of its weights). A map made
+// with another of them is refused with an InputError, as is a truncated, corrupt (FNV-1a checksum over the file)
+// or wrong-version file: the loader reads through a bounds-checked reader, so no count in the file can make it
+// allocate more than the file's own size, and every id a record names must be in the file.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "loop/bow_vector.hpp"
+#include "map/map.hpp"
+
+namespace ilslam {
+
+constexpr std::uint32_t kMapFileVersion = 1;
+
+// What a map depends on; written into the header, compared on load.
+struct MapFileHeader {
+  int width = 0, height = 0;
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  std::array<double, 5> distortion{0, 0, 0, 0, 0};
+  double bf = 0;
+  int orb_levels = 0;
+  double orb_scale_factor = 0;
+  std::uint64_t vocabulary_words = 0;        // 0: made without a vocabulary (keyframes have no bag of words)
+  std::uint64_t vocabulary_fingerprint = 0;  // vocabularyFingerprint() of it
+};
+
+struct MapFileInfo {
+  std::filesystem::path file;
+  std::uint64_t bytes = 0;
+  std::size_t keyframes = 0, keyframes_culled = 0, points = 0, lines = 0;  // keyframes: active ones
+  double ms = 0;  // the whole save or load (System's: with the keyframe database)
+  MapFileHeader header;
+};
+
+// Writes `map` (its state now: call it while nothing changes the map, e.g. after the system's shutdown) to `file`
+// through FILE.tmp and a rename. Throws std::runtime_error naming the file when it cannot be written.
+MapFileInfo saveMapFile(const std::filesystem::path& file, const Map& map, const MapFileHeader& header);
+
+// Computes a keyframe's bag of words and direct index from its descriptors (a map made without a vocabulary
+// loaded by a system with one).
+using BowTransform = std::function<void(const cv::Mat& descriptors, BowVector& bow, FeatureVector& features)>;
+
+// Reads `file` into `map`, which must be empty (std::logic_error otherwise): keyframes (culled ones stay in
+// allKeyFrames() only), points, lines, their links, covisibility, spanning tree and id counters; every point's
+// descriptor, normal and distance range are recomputed. Keyframes take `sensor` (it must outlive them). The header
+// must match `expected` (camera, bf, pyramid, vocabulary); a map made without a vocabulary gets its bags of words
+// from `transform` when given. Throws InputError ("FILE: what was expected") for anything wrong; `map` is left
+// empty then.
+MapFileInfo loadMapFile(const std::filesystem::path& file, Map& map, const SensorModel* sensor,
+                        const MapFileHeader& expected, const BowTransform& transform = {});
+
+// For tests and the fuzzer: rewrites the size field and the checksum of a map file's bytes, so that a modified file
+// passes the integrity check and its content reaches the parser's own checks. Bytes shorter than the header are
+// left as they are.
+void resealMapFileBytes(std::vector<std::uint8_t>& bytes);
+
+// FNV-1a (64 bit), the map file's checksum; also used to fingerprint vocabularies.
+std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t seed = 0xcbf29ce484222325ull);
+
+}  // namespace ilslam

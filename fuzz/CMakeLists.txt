@@ -4,7 +4,7 @@
 set(ILSLAM_FUZZ_TARGETS tum_list associations trajectory detections settings meta_json map_file)
 foreach(name ${ILSLAM_FUZZ_TARGETS})
   add_executable(fuzz_${name} fuzz_${name}.cpp)
-  target_include_directories(fuzz_${name} PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(fuzz_${name} PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(fuzz_${name} PRIVATE ilslam)
   target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)

@@ -5,7 +5,7 @@
 set -e
 cd "$(dirname "$0")/.."
 mkdir -p build-fuzz/obj build-fuzz/bin
-F="-std=c++20 -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -DFMT_SHARED -DSPDLOG_COMPILED_LIB -DSPDLOG_FMT_EXTERNAL -DSPDLOG_SHARED_LIB -Iinclude -Isrc -Ifuzz -isystem /usr/include/eigen3 -isystem /usr/include/opencv4"
+F="-std=c++20 -O1 -g -fno-omit-frame-pointer -fsanitize=fuzzer-no-link,address,undefined -DFMT_SHARED -DSPDLOG_COMPILED_LIB -DSPDLOG_FMT_EXTERNAL -DSPDLOG_SHARED_LIB -Iinclude -Isrc -Itests -Ifuzz -isystem /usr/include/eigen3 -isystem /usr/include/opencv4"
 SRCS="io/errors io/text_table io/association io/camera io/tum_dataset io/trajectory_io io/atomic_file io/sim_meta dynamic/detections_file dynamic/detection eval/ate eval/alignment eval/statistics core/pose"
 rm -f build-fuzz/obj/*.o  # headers change under the sources: always rebuild (a few files)
 for s in $SRCS; do clang++-14 $F -c src/$s.cpp -o build-fuzz/obj/$(echo $s | tr / _).o; done

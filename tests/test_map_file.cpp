@@ -17,6 +17,7 @@
 #include "dynamic/detections_file.hpp"
 #include "eval/ate.hpp"
 #include "helpers/rendered_sequence.hpp"
+#include "helpers/map_header.hpp"
 #include "helpers/sensor.hpp"
 #include "helpers/sim_boxes.hpp"
 #include "helpers/temp_dir.hpp"
@@ -111,15 +112,8 @@ std::string loadError(const fs::path& file, const SensorModel* sensor, const Map
 struct TinyMap {
   SensorModel sensor = test::fr3Sensor();
   Map map;
-  MapFileHeader header;
+  MapFileHeader header = test::tinyMapHeader(sensor);
   TinyMap() {
-    header.width = 640, header.height = 480;
-    header.fx = sensor.camera.fx, header.fy = sensor.camera.fy, header.cx = sensor.camera.cx, header.cy = sensor.camera.cy;
-    header.bf = sensor.bf;
-    header.orb_levels = sensor.levels;
-    header.orb_scale_factor = 1.2;
-    header.vocabulary_words = 100;
-    header.vocabulary_fingerprint = 0x1234;
     std::vector<KeyFramePtr> kfs;
     for (int k = 0; k < 3; ++k) {
       KeyFrameData d;

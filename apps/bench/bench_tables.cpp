@@ -101,6 +101,13 @@ std::string paperShapedTable(const Suite& suite, const BenchResult& r, const std
   return t;
 }
 
+// The header and rule of a table with a row per sequence and a column per method.
+std::string methodColumnsHeader(const Suite& suite) {
+  std::string head = "| sequence |", rule = "|---|";
+  for (const auto& m : suite.methods) head += fmt::format(" {} |", displayName(m.name)), rule += "---|";
+  return head + "\n" + rule + "\n";
+}
+
 // Loops closed / loop candidates rejected / maps / merges / relocalisations per cell (medians over the runs; '-'
 // where stats.json has no such entry), then the sums over every run of every sequence and how many sequences
 // closed a loop at all: on sequences without a revisit (suite false_loops) every closed loop is a false one.
@@ -114,11 +121,8 @@ std::string backEndTable(const Suite& suite, const BenchResult& r) {
                                                      &CellFigures::maps, &CellFigures::merges,
                                                      &CellFigures::relocalisations};
   auto count = [](const Spread& s) { return s.n ? fmt::format("{:g}", s.median) : std::string("-"); };
-  std::string t = "\n## Back end: loops closed / loop candidates rejected / maps / merges / relocalisations\n\n"
-                  "| sequence |";
-  std::string rule = "|---|";
-  for (const auto& m : suite.methods) t += fmt::format(" {} |", displayName(m.name)), rule += "---|";
-  t += fmt::format("\n{}\n", rule);
+  std::string t = "\n## Back end: loops closed / loop candidates rejected / maps / merges / relocalisations\n\n" +
+                  methodColumnsHeader(suite);
   for (const auto& q : suite.sequences) {
     t += "| " + q.name + " |";
     for (const auto& m : suite.methods) {
@@ -248,10 +252,7 @@ std::string markdownTables(const Suite& suite, const BenchResult& r) {
       suite.name, suite.runs, suite.runs > 1 ? "s" : "", suite.deterministic ? "--deterministic" : "threaded",
       suite.max_frames ? fmt::format(", the first {} frames of each sequence", suite.max_frames) : std::string(),
       spread ? " [min-max]" : "");
-  t += "## Accuracy: ATE RMSE / translational RPE (1 s) RMSE, mm\n\n| sequence |";
-  std::string rule = "|---|";
-  for (const auto& m : suite.methods) t += fmt::format(" {} |", displayName(m.name)), rule += "---|";
-  t += fmt::format("\n{}\n", rule);
+  t += "## Accuracy: ATE RMSE / translational RPE (1 s) RMSE, mm\n\n" + methodColumnsHeader(suite);
   for (const auto& q : suite.sequences) {
     t += "| " + q.name + " |";
     for (const auto& m : suite.methods) {
@@ -266,9 +267,7 @@ std::string markdownTables(const Suite& suite, const BenchResult& r) {
     }
     t += "\n";
   }
-  t += "\n## Lines and time: Point-Line frames / ms per frame (median)\n\n| sequence |";
-  for (const auto& m : suite.methods) t += fmt::format(" {} |", displayName(m.name));
-  t += fmt::format("\n{}\n", rule);
+  t += "\n## Lines and time: Point-Line frames / ms per frame (median)\n\n" + methodColumnsHeader(suite);
   for (const auto& q : suite.sequences) {
     t += "| " + q.name + " |";
     for (const auto& m : suite.methods) {

@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdlib>
+#include <limits>
 
 #include "commands.hpp"
 #include "interrupt.hpp"
@@ -47,6 +48,12 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--no-epipolar", o->no_epipolar, "skip the geometric checks (step 2: epipolar and reprojection)");
   cmd->add_flag("--no-loop", o->no_loop, "loop closing off (settings loop.enabled: false)");
   cmd->add_flag("--loop", o->loop, "loop closing on (settings loop.enabled: true)");
+  cmd->add_flag("--no-vocabulary", o->no_vocabulary,
+                "no bag of words: relocalise by matching against a sample of keyframes, no loop closing");
+  auto kidnaps = std::make_shared<std::vector<std::string>>();
+  cmd->add_option("--kidnap", *kidnaps,
+                  "leave out the frames of START:DURATION (seconds since the first frame; repeat or list: 22:6,34:7): "
+                  "the camera reappears elsewhere; stats.json says when tracking came back");
   cmd->add_option("--lines", o->lines, "line features: never, always or aware (default: settings, else aware)")
       ->check(CLI::IsMember({"never", "always", "aware"}));
   cmd->add_option("--save-frames", o->save_frames, "draw every N-th frame (points, boxes, lines, score) into OUT/frames")
@@ -65,9 +72,14 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--localization-only", o->localization_only,
                 "with --load-map: track against the loaded map without changing it (no keyframes, no points)")
       ->needs(load_map);
-  cmd->callback([o, out, report] {
+  cmd->callback([o, out, report, kidnaps] {
     // An empty --out would mean "write nothing" to runDataset: a run whose results go nowhere is a mistake.
     if (out->empty()) throw std::invalid_argument("--out: the results folder must not be empty");
+    std::vector<sim::Kidnap> gaps;
+    for (const auto& k : *kidnaps)
+      for (const auto& gap : sim::parseKidnaps(k)) gaps.push_back(gap);
+    sim::validateKidnaps(gaps, std::numeric_limits<double>::infinity());  // overlaps across --kidnap options
+    for (const auto& g : gaps) o->kidnaps.push_back({g.start_s, g.duration_s});
     o->out = *out;
     const InterruptGuard interrupt;
     o->stop_requested = [] { return InterruptGuard::requested() != 0; };

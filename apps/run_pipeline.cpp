@@ -106,6 +106,24 @@ SystemSettings settingsFor(const RunOptions& o) {
   return s;
 }
 
+namespace {
+
+// stats.json "kidnaps": per gap, when tracking came back (seconds after the first frame past the gap; null: not).
+nlohmann::ordered_json kidnapsJson(const std::vector<GapRecovery>& gaps) {
+  auto value = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(); };
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (const auto& g : gaps)
+    a.push_back({{"start_s", g.gap.start_s},
+                 {"duration_s", g.gap.duration_s},
+                 {"first_stamp_after", value(g.first_stamp_after)},
+                 {"relocalised_after_s", value(g.relocalised_after_s)},
+                 {"relocalisation_error_m", value(g.relocalisation_error_m)},
+                 {"new_map_after_s", value(g.new_map_after_s)}});
+  return a;
+}
+
+}  // namespace
+
 RunSummary runDataset(const RunOptions& o) {
   SystemSettings settings = settingsFor(o);
   applyMethodPreset(settings, o.preset);  // before the flags: --lines, --no-dynamic ... change a preset too
@@ -113,6 +131,7 @@ RunSummary runDataset(const RunOptions& o) {
   if (!o.lines.empty()) settings.line_use = parseLineUse(o.lines);
   // The shipped vocabulary unless the settings name one (System warns and falls back if it is missing).
   if (settings.vocabulary.empty()) settings.vocabulary = defaultVocabularyFile();
+  if (o.no_vocabulary) settings.vocabulary.clear();
   if (o.loop) settings.loop.enabled = true;
   if (o.no_loop) settings.loop.enabled = false;
   if (!o.load_map.empty()) settings.load_map = o.load_map;
@@ -191,6 +210,20 @@ RunSummary runDataset(const RunOptions& o) {
   RemovalQuality quality;
   std::vector<double> extraction, tracking, extraction_tracking, frame_ms;
   const std::size_t n = o.max_frames ? std::min(o.max_frames, ds.size()) : ds.size();
+  // The gaps to evaluate: cut here (--kidnap), or already cut by the sim (meta.json); the frames given to the system.
+  std::vector<FrameGap> gaps = o.kidnaps;
+  if (gaps.empty() && fs::exists(o.dataset / "meta.json", mec))
+    for (const auto& [start, duration] : readSimMetaKidnaps(o.dataset / "meta.json")) gaps.push_back({start, duration});
+  std::vector<std::size_t> fed;
+  std::vector<double> fed_stamps;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!o.kidnaps.empty() && insideGap(o.kidnaps, ds.record(0).rgb_stamp, ds.record(i).rgb_stamp)) {
+      ++summary.frames_cut;
+      continue;
+    }
+    fed.push_back(i);
+    fed_stamps.push_back(ds.record(i).rgb_stamp);
+  }
   ProgressBar bar("run");
   spdlog::info("tracking {} frames of {}", n, o.dataset.string());
   const auto start = std::chrono::steady_clock::now();
@@ -206,10 +239,11 @@ RunSummary runDataset(const RunOptions& o) {
       return f;
     });
   };
-  std::future<RgbdFrame> next = n > 0 ? load(0) : std::future<RgbdFrame>();
+  std::future<RgbdFrame> next = fed.empty() ? std::future<RgbdFrame>() : load(fed[0]);
   std::string first_skip;
   std::size_t reached = n;  // frames gone through (fewer when interrupted)
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t k = 0; k < fed.size(); ++k) {
+    const std::size_t i = fed[k];
     // Polled between frames: an interrupted run stops here, joins its threads and writes what it has tracked.
     if (o.stop_requested && o.stop_requested()) {
       summary.partial = true;
@@ -219,9 +253,9 @@ RunSummary runDataset(const RunOptions& o) {
     RgbdFrame f;
     try {
       f = next.get();
-      if (i + 1 < n) next = load(i + 1);
+      if (k + 1 < fed.size()) next = load(fed[k + 1]);
     } catch (const InputError& e) {
-      if (i + 1 < n) next = load(i + 1);
+      if (k + 1 < fed.size()) next = load(fed[k + 1]);
       // Real recordings have unreadable frames now and then: skip them, keep going.
       spdlog::warn("skipping frame {}: {}", i, e.what());
       if (first_skip.empty()) first_skip = e.what();
@@ -283,9 +317,9 @@ RunSummary runDataset(const RunOptions& o) {
   if (o.progress) bar.finish();
   if (next.valid()) next.wait();  // the frame loading ahead (and its prefetch) ends before the threads are joined
   system.shutdown();
-  if (!summary.partial && n > 0 && summary.skipped_frames == n)
+  if (!summary.partial && !fed.empty() && summary.skipped_frames == fed.size())
     throw InputError(o.dataset, 0,
-                     fmt::format("none of the {} frames could be read; the first: {}", n, first_skip));
+                     fmt::format("none of the {} frames could be read; the first: {}", fed.size(), first_skip));
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary.sequence_s = reached > 1 ? ds.record(reached - 1).rgb_stamp - ds.record(0).rgb_stamp : 0;
   summary.stats = system.stats();
@@ -334,6 +368,9 @@ RunSummary runDataset(const RunOptions& o) {
       spdlog::warn("evaluation against {} failed: {}", ds.groundTruth()->string(), e.what());
     }
   }
+  if (!gaps.empty() && ds.size() > 0)
+    summary.kidnaps = gapRecoveries(gaps, ds.record(0).rgb_stamp, fed_stamps, summary.stats.relocalisation_stamps,
+                                    summary.stats.map_start_stamps, summary.ate ? &*summary.ate : nullptr);
   if (o.out.empty()) return summary;
 
   writeTrajectory(o.out / "CameraTrajectory.txt", camera, "ilslam CameraTrajectory: every tracked frame, camera-to-world");
@@ -354,6 +391,9 @@ RunSummary runDataset(const RunOptions& o) {
                            {"frames_skipped", summary.skipped_frames},
                            {"lost_events", st.lost_events},
                            {"relocalisations", st.relocalisations},
+                           {"relocalisation_stamps", st.relocalisation_stamps},
+                           {"frames_cut", summary.frames_cut},
+                           {"kidnaps", kidnapsJson(summary.kidnaps)},
                            {"keyframes", st.keyframes},
                            {"map_points", st.map_points},
                            {"time_ms", {{"extraction", timing(summary.extraction)},
@@ -471,6 +511,15 @@ void printSummary(const RunSummary& s) {
   if (st.maps_started > 0)
     std::printf("atlas: %d maps started after losses, %zu merged, %d maps now; the longest has %zu frames\n",
                 st.maps_started, st.loop.maps_merged, st.maps, s.longest_map_frames);
+  for (const auto& g : s.kidnaps) {
+    std::string how = "no frame after it";
+    if (g.relocalised_after_s)
+      how = fmt::format("relocalised {:.2f} s after the camera came back", *g.relocalised_after_s) +
+            (g.relocalisation_error_m ? fmt::format(" ({:.0f} mm from the truth)", 1000 * *g.relocalisation_error_m) : "");
+    else if (g.new_map_after_s) how = fmt::format("not relocalised; a new map {:.2f} s after it came back", *g.new_map_after_s);
+    else if (g.first_stamp_after) how = "not relocalised";
+    std::printf("kidnap %g:%g: %s\n", g.gap.start_s, g.gap.duration_s, how.c_str());
+  }
   if (s.map_loaded)
     std::printf("map loaded from %s: %zu keyframes, %zu points, %.1f MB in %.0f ms\n", s.map_loaded->file.c_str(),
                 s.map_loaded->keyframes, s.map_loaded->points, s.map_loaded->bytes / 1e6, s.map_loaded->ms);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "eval/ate.hpp"
+#include "eval/kidnap_recovery.hpp"
 #include "eval/rpe.hpp"
 #include "ilslam/system.hpp"
 
@@ -22,6 +23,9 @@ struct RunOptions {
   std::string preset = "default";      // a method preset (settings/method_presets.hpp), applied over the settings
   bool deterministic = false;
   std::size_t max_frames = 0;          // 0: all
+  // Frames not given to the system (seconds since the first frame): the camera is "kidnapped" and reappears
+  // elsewhere (docs/slam.md). Without: the gaps the sim cut, from the dataset's meta.json, are evaluated.
+  std::vector<FrameGap> kidnaps;
   bool progress = true;
   // Dynamic removal: --no-dynamic turns it off; detections from a file, else the detector model (from --model,
   // the settings, or the shared models folder).
@@ -31,6 +35,7 @@ struct RunOptions {
   std::string backend;                 // empty: settings / auto
   bool asynchronous = false, segmentation = false, no_epipolar = false;
   bool no_loop = false, loop = false;  // loop closing off / on whatever the settings say
+  bool no_vocabulary = false;          // no bag of words: brute-force relocalisation, no loop closing
   std::string lines;                   // never | always | aware; empty: the settings' (default aware)
   std::size_t save_frames = 0;         // every N-th frame drawn into OUT/frames/ (0: none)
   // The map as PLY (OUT/map.ply is always written), a dense cloud from the keyframes, every frame's dynamic mask.
@@ -70,6 +75,8 @@ struct RunSummary {
   bool partial = false;  // stopped by RunOptions::stop_requested before the last frame
   SystemStats stats;
   std::size_t skipped_frames = 0;
+  std::size_t frames_cut = 0;        // left out by RunOptions::kidnaps
+  std::vector<GapRecovery> kidnaps;  // per gap (RunOptions::kidnaps or the sim's), how tracking came back
   Timing extraction, tracking, extraction_tracking, frame;
   double wall_s = 0, sequence_s = 0, peak_memory_mb = 0;
   Timing detector;

@@ -18,6 +18,7 @@ add_library(ilslam STATIC
   eval/bonn_groundtruth.cpp
   eval/plot_svg.cpp
   eval/odometry_baseline.cpp
+  eval/kidnap_recovery.cpp
   dynamic/detection.cpp
   dynamic/yolo_v8.cpp
   dynamic/onnxruntime_backend.cpp

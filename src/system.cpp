@@ -515,7 +515,11 @@ Trajectory System::keyFrameTrajectory() const {
 SystemStats System::stats() const {
   SystemStats s;
   s.frames = tracker_->records().size() + frames_before_map_;
-  for (const auto& r : tracker_->records()) s.frames_tracked += r.tracked, s.frames_weak += r.weak;
+  for (const auto& r : tracker_->records()) {
+    s.frames_tracked += r.tracked, s.frames_weak += r.weak;
+    if (r.relocalised) s.relocalisation_stamps.push_back(r.timestamp);
+    if (r.new_map) s.map_start_stamps.push_back(r.timestamp);
+  }
   s.weak_events = tracker_->weakEvents();
   s.keyframes = map_->keyFrameCount();
   s.map_points = map_->mapPointCount();

@@ -1,12 +1,16 @@
 // `ilslam bench`: suite files, resumable cells run as their own processes, and the tables' arithmetic.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <set>
+
 #include "bench/bench_runner.hpp"
 #include "bench/bench_tables.hpp"
 #include "bench/suite.hpp"
 #include "helpers/rendered_sequence.hpp"
 #include "helpers/temp_dir.hpp"
 #include "io/errors.hpp"
+#include "sim/sequence.hpp"
 
 using namespace ilslam;
 using namespace ilslam::bench;
@@ -49,7 +53,7 @@ TEST(BenchTables, MediansSpreadsAndTheImprovementOverTheBaseline) {
   Suite s;
   s.name = "t";
   s.runs = 3;
-  s.sequences = {SequenceSpec{"seq", {}, "walking_xyz"}};
+  s.sequences = {SequenceSpec{"seq", {}, "walking_xyz", 30, 1, {}, {}}};
   s.methods = {builtInMethod("orbslam3"), builtInMethod("aware"), builtInMethod("o3l")};
   BenchResult r;
   // orbslam3: 0.2, 0.4, 0.3 -> median 0.3; aware: 0.012, 0.010, a failed run -> median 0.011 of two
@@ -84,7 +88,7 @@ TEST(BenchTables, BackEndColumnsShowLoopsMapsMergesAndRelocalisations) {
   Suite s;
   s.name = "backend";
   s.runs = 1;
-  s.sequences = {SequenceSpec{"kidnap", {}, "kidnap_static", 46, 1, {}}, SequenceSpec{"walk", {}, "walking_xyz", 20, 1, {}}};
+  s.sequences = {SequenceSpec{"kidnap", {}, "kidnap_static", 46, 1, {}, {}}, SequenceSpec{"walk", {}, "walking_xyz", 20, 1, {}, {}}};
   s.methods = {builtInMethod("aware"), builtInMethod("no-loop")};
   EXPECT_EQ(s.methods[1].args, (std::vector<std::string>{"--lines", "aware", "--no-loop"}));
   auto withBackEnd = [](int closed, int candidates, int rejected, int relocalisations, int maps, int merges) {
@@ -146,6 +150,64 @@ TEST(BenchSuite, BackEndAndFalseLoopSuites) {
   }
   EXPECT_TRUE(walking_xyz_seed10);
   EXPECT_EQ(f.methods.size(), 1u);
+}
+
+// Trials of one rendering: each gap is a sequence of its own whose cells get --kidnap, before the method's options.
+TEST(BenchSuite, KidnapTrialsCutGapsFromSharedRenderings) {
+  const Suite k = builtInSuite("kidnap");
+  EXPECT_GE(k.sequences.size(), 20u);
+  std::set<std::string> renderings, names;
+  for (const auto& q : k.sequences) {
+    renderings.insert(q.renderedName());
+    names.insert(q.name);
+    ASSERT_EQ(q.run_args.size(), 2u) << q.name;
+    EXPECT_EQ(q.run_args[0], "--kidnap");
+    const auto gaps = sim::parseKidnaps(q.run_args[1]);
+    ASSERT_EQ(gaps.size(), 1u);
+    EXPECT_GT(gaps[0].start_s, 20.0) << "after the first full turn: the camera comes back to a mapped place";
+    EXPECT_LT(gaps[0].end_s() + 2.0, q.seconds) << "frames to relocalise on after the gap";
+    EXPECT_GT(std::fmod(gaps[0].duration_s, 20.0), 2.0) << "a whole turn would bring the camera back where it was";
+  }
+  EXPECT_EQ(renderings.size(), 3u);
+  EXPECT_EQ(names.size(), k.sequences.size());
+  ASSERT_EQ(k.methods.size(), 2u);
+  EXPECT_EQ(k.methods[1].args, (std::vector<std::string>{"--lines", "aware", "--no-vocabulary"}));
+  const auto args = cellArguments(k, "/data/seq", k.methods[0], "/out/cell", k.sequences[0].run_args);
+  const auto at = std::find(args.begin(), args.end(), "--kidnap");
+  ASSERT_NE(at, args.end());
+  EXPECT_LT(at - args.begin(), std::find(args.begin(), args.end(), "--lines") - args.begin());
+  // A suite file gives a sequence its options with args:.
+  test::TempDir dir;
+  const Suite f = loadSuite(dir.write("s.yaml", "sequences:\n  - sim: loop_static\n    args: [--kidnap, '24:5']\n"
+                                               "methods: [aware]\n"));
+  EXPECT_EQ(f.sequences[0].run_args, (std::vector<std::string>{"--kidnap", "24:5"}));
+}
+
+TEST(BenchTables, KidnapTableGivesTheRecallWithinASecondAndTheWorstError) {
+  Suite s;
+  s.name = "kidnap";
+  s.sequences = {SequenceSpec{"a 22:7", {}, "loop_static", 40, 1, {}, {"--kidnap", "22:7"}},
+                 SequenceSpec{"a 24:3", {}, "loop_static", 40, 1, {}, {"--kidnap", "24:3"}}};
+  s.methods = {builtInMethod("aware"), builtInMethod("brute-force")};
+  auto withGap = [](nlohmann::json relocalised, nlohmann::json error, nlohmann::json new_map) {
+    nlohmann::json st = stats(0.01, 0.005, 0.01);
+    st["kidnaps"] = nlohmann::json::array({{{"start_s", 22}, {"duration_s", 7}, {"relocalised_after_s", relocalised},
+                                            {"relocalisation_error_m", error}, {"new_map_after_s", new_map}}});
+    return st;
+  };
+  BenchResult r;
+  r.cells = {cell("a 22:7", "aware", 1, withGap(0.1, 0.004, nullptr)),
+             cell("a 22:7", "brute-force", 1, withGap(nullptr, nullptr, 0.2)),
+             cell("a 24:3", "aware", 1, withGap(1.5, 0.3, nullptr)),
+             cell("a 24:3", "brute-force", 1, withGap(nullptr, nullptr, nullptr))};
+  const std::string md = markdownTables(s, r);
+  EXPECT_NE(md.find("| a 22:7 | 0.10 | new map |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| a 24:3 | 1.50 (300 mm off) | none |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| relocalised within 1 s | 1 of 2 (50 %) | 0 of 2 (0 %) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| delay: median / max (s) | 0.80 / 1.50 | - |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| largest error of a relocalised frame | 300 mm | - |"), std::string::npos) << md;
+  r.cells = {cell("a 22:7", "aware", 1, stats(0.01, 0.005, 0.01))};
+  EXPECT_EQ(markdownTables(s, r).find("## Kidnap"), std::string::npos);
 }
 
 TEST(BenchSuite, FileErrorsNameTheLineAndWhatWasExpected) {

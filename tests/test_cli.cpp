@@ -163,6 +163,31 @@ TEST(Cli, RunWritesResultsAndSkipsUnreadableFrames) {
             0)
       << out;
   EXPECT_NE(test::runCommand(cli() + " run --dataset " + (dir.path() / "nowhere").string(), out, true), 0);
+  // --kidnap leaves a stretch out (0.4-0.6 s: about 6 frames at 30 Hz) and says how tracking came back after it.
+  const auto cut = dir.path() / "cut";
+  ASSERT_EQ(test::runCommand(cli() + " run --dataset " + seq.string() + " --out " + cut.string() +
+                                 " --deterministic --kidnap 0.4:0.2",
+                             out, true),
+            0)
+      << out;
+  EXPECT_NE(out.find("kidnap 0.4:0.2: "), std::string::npos) << out;
+  std::ifstream cut_in(cut / "stats.json");
+  const auto c = nlohmann::json::parse(cut_in);
+  EXPECT_GE(c["frames_cut"].get<int>(), 5);
+  EXPECT_LE(c["frames_cut"].get<int>(), 7);
+  EXPECT_EQ(c["frames"].get<int>() + c["frames_cut"].get<int>() + c["frames_skipped"].get<int>(),
+            j["frames"].get<int>() + j["frames_skipped"].get<int>());
+  ASSERT_EQ(c["kidnaps"].size(), 1u);
+  EXPECT_EQ(c["kidnaps"][0]["start_s"].get<double>(), 0.4);
+  EXPECT_TRUE(c["kidnaps"][0]["first_stamp_after"].is_number());
+  for (const char* bad : {"0.4", "0.4:-1", "0:1", "nan:1"}) {
+    EXPECT_EQ(test::runCommand(cli() + " run --dataset " + seq.string() + " --out " + cut.string() + " --kidnap " + bad,
+                               out, true),
+              1)
+        << bad;
+    EXPECT_NE(out.find("error: "), std::string::npos) << bad << ": " << out;
+    EXPECT_NE(out.find("kidnap"), std::string::npos) << bad << ": " << out;
+  }
 }
 
 TEST(Cli, RunWritesModesPicturesAndLineStatsAndCalibrateAwareWritesSettings) {

@@ -282,3 +282,42 @@ TEST(Atlas, StartsANewMapAfterACutAndMergesItWhenTheStartIsSeenAgain) {
   EXPECT_LT(single.tracked_after_cut, atlas.tracked_after_cut - 20);  // 3 s predicted, then relocalised
   EXPECT_LT(ate, 0.5 * ate_single);
 }
+
+// The camera jumps from its view at 12 s back to its view at 2 s (half a turn away), with lines in tracking. The
+// 2 s view is mostly the office's carpet, a texture tiled every 1.2 m: the weak tracker's wide search found 29 matches
+// on another tile a metre away and grew them into a confident wrong track (898 inliers). Weak tracking now asks
+// relocalisation first, whose bag-of-words candidate is the real 2 s keyframe.
+TEST(Relocalisation, AJumpToAMappedViewIsRelocalisedNotTrackedOnACopyOfTheFloorTexture) {
+  const fs::path vocabulary = fs::path(ILSLAM_SOURCE_DIR) / "vocab" / "ilslam_orb_vocab.bin";
+  const auto ds = TumDataset::open(walkAroundTheOffice());
+  const double t0 = ds.record(0).rgb_stamp;
+  SystemSettings settings;
+  settings.deterministic = true;
+  settings.vocabulary = vocabulary;
+  settings.line_use = LineUse::Always;
+  settings.loop.enabled = false;
+  System system(settings);
+  std::size_t back_to = 0;
+  Eigen::Isometry3d mapped = Eigen::Isometry3d::Identity();
+  double t = t0;
+  for (std::size_t i = 0; i < ds.size() && ds.record(i).rgb_stamp - t0 < 12.0; ++i) {
+    const RgbdFrame f = ds.load(i);
+    const TrackOutput out = system.track(f.rgb, f.depth, f.timestamp);
+    if (back_to == 0 && f.timestamp - t0 >= 2.0) back_to = i, mapped = out.T_wc;
+    t = f.timestamp;
+  }
+  ASSERT_GT(back_to, 0u);
+  ASSERT_EQ(system.stats().lost_events, 0);
+  const RgbdFrame q = ds.load(back_to);
+  int relocalised_at = -1;
+  TrackOutput out;
+  for (int k = 1; k <= 6 && relocalised_at < 0; ++k) {
+    out = system.track(q.rgb, q.depth, t + 0.1 * k);
+    if (system.stats().relocalisations > 0) relocalised_at = k;
+  }
+  ASSERT_GE(relocalised_at, 1) << "not relocalised within 6 frames of the jump";
+  EXPECT_LE(relocalised_at, 2) << "the first frame after the jump is weak; the second relocalises";
+  out = system.track(q.rgb, q.depth, t + 0.1 * 7);
+  EXPECT_EQ(out.state, TrackingState::Ok);
+  EXPECT_LT((out.T_wc.translation() - mapped.translation()).norm(), 0.02);
+}

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "eval/kidnap_recovery.hpp"
 #include "feature/orb_extractor.hpp"
 #include "helpers/temp_dir.hpp"
 #include "io/text_table.hpp"
@@ -236,4 +237,40 @@ TEST(SimDesk, LoopDeskFollowsTheRealPathThroughATexturedScene) {
     EXPECT_GT(with_depth, 0.6) << f.timestamp;
   }
   std::printf("%s", figures.c_str());
+}
+
+// The recovery of each gap counts from the first frame given after it, and only what happens before the next gap
+// belongs to it; the error of a relocalised frame is that of its ATE pair.
+TEST(KidnapRecovery, DelayCountsFromTheFirstFramePastTheGapUntilTheNextGap) {
+  const double t0 = 100.0;
+  std::vector<double> frames;
+  for (int k = 0; k < 300; ++k) frames.push_back(t0 + k * 0.1);  // 30 s at 10 Hz
+  const std::vector<FrameGap> gaps = {{20, 3}, {5, 2}};           // given out of order
+  EXPECT_TRUE(insideGap(gaps, t0, t0 + 5.0));
+  EXPECT_FALSE(insideGap(gaps, t0, t0 + 7.0));  // [start, end)
+  std::erase_if(frames, [&](double s) { return insideGap(gaps, t0, s); });
+  AteResult ate;
+  ate.stamps = {t0 + 7.3, t0 + 23.5};
+  ate.errors = {0.004, 0.25};
+  // Gap 5:2 relocalises 0.3 s after frame 7.0; gap 20:3 starts a new map at 23.2 and relocalises at 23.5 (after a
+  // relocalisation at 12 s that belongs to neither gap).
+  const auto r = gapRecoveries(gaps, t0, frames, {t0 + 7.3, t0 + 12.0, t0 + 23.5}, {t0 + 23.2}, &ate);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r[0].gap.start_s, 5);
+  ASSERT_TRUE(r[0].first_stamp_after && r[0].relocalised_after_s && r[0].relocalisation_error_m);
+  EXPECT_NEAR(*r[0].first_stamp_after, t0 + 7.0, 1e-9);
+  EXPECT_NEAR(*r[0].relocalised_after_s, 0.3, 1e-9);
+  EXPECT_NEAR(*r[0].relocalisation_error_m, 0.004, 1e-12);
+  EXPECT_FALSE(r[0].new_map_after_s);
+  ASSERT_TRUE(r[1].relocalised_after_s && r[1].new_map_after_s);
+  EXPECT_NEAR(*r[1].relocalised_after_s, 0.5, 1e-9);
+  EXPECT_NEAR(*r[1].new_map_after_s, 0.2, 1e-9);
+  EXPECT_NEAR(*r[1].relocalisation_error_m, 0.25, 1e-12);
+  // No relocalisation after the second gap: none, and without an ATE no error.
+  const auto none = gapRecoveries(gaps, t0, frames, {t0 + 7.3}, {}, nullptr);
+  EXPECT_FALSE(none[1].relocalised_after_s);
+  EXPECT_FALSE(none[0].relocalisation_error_m);
+  // A gap at the very end has no frame after it.
+  const auto end = gapRecoveries({{29.5, 1}}, t0, frames, {}, {}, nullptr);
+  EXPECT_FALSE(end[0].first_stamp_after);
 }

@@ -318,13 +318,15 @@ TEST(System, BadInputIsRejectedOrSurvived) {
   EXPECT_EQ(system.stats().lost_events, 0);
   EXPECT_EQ(system.stats().weak_events, 1);
   EXPECT_EQ(system.stats().frames_weak, 3u);
-  // Black for longer than weak tracking lasts: lost, and found again by relocalisation when the images return.
+  // Black for longer than weak tracking lasts: lost, and found again by relocalisation when the images return
+  // (the frame after the short stretch may have been relocalised already: weak tracking asks relocalisation first).
+  const int relocalisations = system.stats().relocalisations;
   const int black = settings.tracking.weak_max_frames + 2;
   for (int k = 0; k < black; ++k) system.track(cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)), f.depth, 0.3 + k * 0.03);
   EXPECT_EQ(system.stats().lost_events, 1);
   const RgbdFrame h = ds.load(2);
   EXPECT_EQ(system.track(h.rgb, h.depth, 0.3 + black * 0.03).state, TrackingState::Ok);
-  EXPECT_EQ(system.stats().relocalisations, 1);
+  EXPECT_EQ(system.stats().relocalisations, relocalisations + 1);
 }
 
 TEST(System, DeterministicModeGivesTheSameTrajectoryRunAfterRun) {

@@ -30,10 +30,11 @@ std::string folderName(const std::string& name) {
 }
 
 std::vector<std::string> cellArguments(const Suite& suite, const fs::path& sequence, const MethodSpec& method,
-                                       const fs::path& cell_dir) {
+                                       const fs::path& cell_dir, const std::vector<std::string>& sequence_args) {
   std::vector<std::string> a = {"run", "--dataset", sequence.string(), "--out", cell_dir.string(), "--max-frames",
                                 std::to_string(suite.max_frames)};
   if (suite.deterministic) a.push_back("--deterministic");
+  a.insert(a.end(), sequence_args.begin(), sequence_args.end());
   for (std::string arg : method.args) {
     for (std::size_t at; (at = arg.find("{sequence}")) != std::string::npos;)
       arg.replace(at, std::string("{sequence}").size(), sequence.string());
@@ -160,7 +161,7 @@ BenchResult runSuite(const Suite& suite, const BenchOptions& o) {
         c.method = m.name;
         c.run = r;
         c.dir = o.out_dir / "cells" / folderName(c.sequence) / folderName(m.name) / fmt::format("run{}", r);
-        auto args = cellArguments(suite, folders[si], m, c.dir);
+        auto args = cellArguments(suite, folders[si], m, c.dir, suite.sequences[si].run_args);
         if (cellComplete(c.dir, args)) {
           c.ok = c.reused = true;
           c.stats = readJson(c.dir / "stats.json");

@@ -40,9 +40,11 @@ struct BenchResult {
 
 // The folder name used for a sequence or method name ("fr3/w/xyz" -> "fr3_w_xyz").
 std::string folderName(const std::string& name);
-// The `ilslam run` arguments of one cell (without the program), "{sequence}" replaced by the sequence folder.
+// The `ilslam run` arguments of one cell (without the program): the sequence's own options, then the method's,
+// "{sequence}" replaced by the sequence folder.
 std::vector<std::string> cellArguments(const Suite& suite, const std::filesystem::path& sequence,
-                                       const MethodSpec& method, const std::filesystem::path& cell_dir);
+                                       const MethodSpec& method, const std::filesystem::path& cell_dir,
+                                       const std::vector<std::string>& sequence_args = {});
 // True when `cell_dir` holds a complete run of exactly these arguments.
 bool cellComplete(const std::filesystem::path& cell_dir, const std::vector<std::string>& args);
 

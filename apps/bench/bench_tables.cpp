@@ -158,6 +158,63 @@ std::string backEndTable(const Suite& suite, const BenchResult& r) {
   return t + sums + "\n" + with_loops + "\n";
 }
 
+// Relocalisation after each kidnap gap (stats.json "kidnaps"): per trial and method the seconds from the first
+// frame past the gap to the relocalisation ("new map" / "none" when there was none before the next gap), then per
+// method the recall within 1 s over every gap of every run, the median and largest delay, and the largest position
+// error of a relocalised frame (a wrong relocalisation shows there). Only when some run reports gaps.
+std::string kidnapTable(const Suite& suite, const BenchResult& r) {
+  auto gapsOf = [](const CellResult& c) {
+    return c.ok && c.stats.is_object() && c.stats.contains("kidnaps") && c.stats["kidnaps"].is_array()
+               ? c.stats["kidnaps"]
+               : nlohmann::json::array();
+  };
+  if (std::none_of(r.cells.begin(), r.cells.end(), [&](const CellResult& c) { return !gapsOf(c).empty(); }))
+    return "";
+  auto delay = [](const nlohmann::json& g, const char* key) {
+    return g.contains(key) && g[key].is_number() ? g[key].get<double>() : kNaN;
+  };
+  std::string t = "\n## Kidnap: seconds from coming back to relocalising (run 1; every gap of the trial)\n\n" +
+                  methodColumnsHeader(suite);
+  for (const auto& q : suite.sequences) {
+    t += "| " + q.name + " |";
+    for (const auto& m : suite.methods) {
+      const auto cells = cellsOf(r, q.name, m.name);
+      std::string cell;
+      if (!cells.empty())
+        for (const auto& g : gapsOf(*cells.front())) {
+          const double d = delay(g, "relocalised_after_s"), e = delay(g, "relocalisation_error_m");
+          std::string one = std::isfinite(d) ? fmt::format("{:.2f}", d) : std::isfinite(delay(g, "new_map_after_s"))
+                                                                              ? std::string("new map")
+                                                                              : std::string("none");
+          if (std::isfinite(e) && e > 0.05) one += fmt::format(" ({:.0f} mm off)", 1000 * e);
+          cell += (cell.empty() ? "" : ", ") + one;
+        }
+      t += " " + (cell.empty() ? std::string("-") : cell) + " |";
+    }
+    t += "\n";
+  }
+  std::string recall = "| relocalised within 1 s |", med = "| delay: median / max (s) |",
+              err = "| largest error of a relocalised frame |";
+  for (const auto& m : suite.methods) {
+    int gaps = 0, within = 0;
+    std::vector<double> delays;
+    double worst = kNaN;
+    for (const auto& c : r.cells)
+      if (c.method == m.name)
+        for (const auto& g : gapsOf(c)) {
+          ++gaps;
+          const double d = delay(g, "relocalised_after_s"), e = delay(g, "relocalisation_error_m");
+          if (std::isfinite(d)) delays.push_back(d), within += d <= 1.0;
+          if (std::isfinite(e) && !(e <= worst)) worst = e;
+        }
+    recall += gaps ? fmt::format(" {} of {} ({:.0f} %) |", within, gaps, 100.0 * within / gaps) : std::string(" - |");
+    const Spread s = spreadOf(delays);
+    med += s.n ? fmt::format(" {:.2f} / {:.2f} |", s.median, s.max) : std::string(" - |");
+    err += std::isfinite(worst) ? fmt::format(" {:.0f} mm |", 1000 * worst) : std::string(" - |");
+  }
+  return t + recall + "\n" + med + "\n" + err + "\n";
+}
+
 }  // namespace
 
 CellFigures figuresOf(const nlohmann::json& st) {
@@ -279,6 +336,7 @@ std::string markdownTables(const Suite& suite, const BenchResult& r) {
     t += "\n";
   }
   t += backEndTable(suite, r);
+  t += kidnapTable(suite, r);
   if (hasMethod(suite, "orbslam3") && hasMethod(suite, "aware")) {
     std::vector<std::string> ms = {"orbslam3", "aware"};
     if (hasMethod(suite, "paper")) ms.push_back("paper");

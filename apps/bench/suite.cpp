@@ -21,8 +21,8 @@ std::string SequenceSpec::renderedName() const {
 }
 
 const std::vector<std::string>& builtInMethodNames() {
-  static const std::vector<std::string> names = {"orbslam3", "o3l",    "never",  "always",
-                                                 "aware",    "paper",  "oracle", "no-loop"};
+  static const std::vector<std::string> names = {"orbslam3", "o3l",    "never",   "always",     "aware",
+                                                 "paper",    "oracle", "no-loop", "brute-force"};
   return names;
 }
 
@@ -33,12 +33,14 @@ MethodSpec builtInMethod(const std::string& name) {
   if (name == "paper") return {name, {"--preset", "paper", "--lines", "aware"}};
   if (name == "oracle") return {name, {"--lines", "aware", "--detections", "{sequence}/detections.txt"}};
   if (name == "no-loop") return {name, {"--lines", "aware", "--no-loop"}};
+  if (name == "brute-force") return {name, {"--lines", "aware", "--no-vocabulary"}};
   throw std::invalid_argument(
       fmt::format("unknown method '{}': expected one of {}", name, fmt::join(builtInMethodNames(), ", ")));
 }
 
 const std::vector<std::string>& builtInSuiteNames() {
-  static const std::vector<std::string> names = {"paper", "quick", "validation", "dynamic", "backend", "false_loops"};
+  static const std::vector<std::string> names = {"paper",   "quick",       "validation", "dynamic",
+                                                 "backend", "false_loops", "kidnap"};
   return names;
 }
 
@@ -118,6 +120,26 @@ Suite builtInSuite(const std::string& name) {
     for (const auto& p : falseLoopPresets())
       for (std::uint64_t seed = 1; seed <= 10; ++seed) s.sequences.push_back(simSequence(p, 20, seed));
     s.methods = methods({"aware"});
+  } else if (name == "kidnap") {
+    // Relocalisation trials (issue 19: back within 1 s in >= 95 % of them): 40 s of the loop around the office
+    // (once round every 20 s), rendered three times (without and with walkers, other textures); each trial leaves
+    // out one gap after the first full turn, so that the camera reappears 54-162 deg further round, in a mapped
+    // part of the room. Against the same runs without the vocabulary (the brute-force keyframe sample).
+    const std::vector<std::pair<double, double>> gaps = {{21, 4}, {22, 7}, {23, 9}, {24, 3},
+                                                         {25, 6}, {26, 8}, {28, 5}, {30, 7}};
+    for (auto base : {simSequence("loop_static", 40), simSequence("loop_walking", 40),
+                      simSequence("loop_static", 40, 1, 3)}) {
+      const std::string base_name = base.scene_seed ? base.sim_preset + ":scene" + std::to_string(*base.scene_seed)
+                                                    : base.sim_preset;
+      for (const auto& [start, duration] : gaps) {
+        SequenceSpec trial = base;
+        const std::string gap = fmt::format("{}:{}", start, duration);
+        trial.name = base_name + " " + gap;
+        trial.run_args = {"--kidnap", gap};
+        s.sequences.push_back(trial);
+      }
+    }
+    s.methods = methods({"aware", "brute-force"});
   } else {
     throw std::invalid_argument(
         fmt::format("unknown suite '{}': expected one of {} or a suite file (.yaml)", name,
@@ -153,7 +175,7 @@ void checkKeys(const fs::path& file, const YAML::Node& map, const std::set<std::
 SequenceSpec parseSequence(const fs::path& file, const YAML::Node& n) {
   if (!n.IsMap())
     throw InputError(file, lineOf(n), "sequences: each entry is expected to be a map with 'sim:' or 'dataset:'");
-  checkKeys(file, n, {"sim", "dataset", "name", "seconds", "seed", "scene_seed"}, "sequence: ");
+  checkKeys(file, n, {"sim", "dataset", "name", "seconds", "seed", "scene_seed", "args"}, "sequence: ");
   SequenceSpec s;
   if (n["sim"] && n["dataset"]) throw InputError(file, lineOf(n), "sequence: expected 'sim:' or 'dataset:', not both");
   if (n["dataset"]) {
@@ -177,6 +199,11 @@ SequenceSpec parseSequence(const fs::path& file, const YAML::Node& n) {
     throw InputError(file, lineOf(n), "sequence: expected 'sim: PRESET' or 'dataset: FOLDER'");
   }
   if (n["name"]) s.name = scalar<std::string>(file, n["name"], "name", "a name");
+  if (n["args"]) {
+    if (!n["args"].IsSequence())
+      throw InputError(file, lineOf(n["args"]), "args: expected a list of `ilslam run` options, e.g. [--kidnap, 24:5]");
+    for (const auto& a : n["args"]) s.run_args.push_back(scalar<std::string>(file, a, "args", "an option or its value"));
+  }
   return s;
 }
 

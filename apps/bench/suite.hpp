@@ -16,6 +16,8 @@ struct SequenceSpec {
   double seconds = 30;
   std::uint64_t seed = 1;
   std::optional<std::uint64_t> scene_seed;  // empty: the sim's default
+  // Extra `ilslam run` options for this sequence's cells (e.g. --kidnap 24:5: several trials of one rendering).
+  std::vector<std::string> run_args;
   // The folder a sim sequence is rendered into, below the data folder (the same options give the same name, so
   // a rendered sequence is reused by every suite that names it).
   std::string renderedName() const;
@@ -42,7 +44,8 @@ const std::vector<std::string>& builtInMethodNames();
 MethodSpec builtInMethod(const std::string& name);  // throws std::invalid_argument naming the known ones
 // paper (the README's tables), quick (two short sequences, a smoke test), validation (the held-back harder sim,
 // docs/sim.md), dynamic (removal with the detector against the sim's boxes), backend (loops, kidnaps, new maps
-// and merging, with and without loop closing), false_loops (every preset with people and no revisit, seeds 1-10).
+// and merging, with and without loop closing), false_loops (every preset with people and no revisit, seeds 1-10),
+// kidnap (relocalisation trials: gaps cut at run time from three renderings of the loop around the office).
 const std::vector<std::string>& builtInSuiteNames();
 Suite builtInSuite(const std::string& name);  // throws std::invalid_argument naming the known ones
 // A suite file; bad content is an InputError naming the file, the line and what was expected.

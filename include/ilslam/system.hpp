@@ -124,6 +124,8 @@ struct SystemStats {
   int lost_events = 0, weak_events = 0, relocalisations = 0, dynamic_points_culled = 0;
   int maps = 0;  // maps of the atlas now (started, the first included, less those merged into others)
   int maps_started = 0;  // new maps started after a loss
+  // Frame stamps of each relocalisation (the frames whose pose it gave) and of each new map's first frame.
+  std::vector<double> relocalisation_stamps, map_start_stamps;
   MappingStats mapping;
   LoopStats loop;
 };

@@ -21,9 +21,8 @@ int lineAt(const std::string& text, std::size_t byte) {
   return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(byte), '\n'));
 }
 
-}  // namespace
-
-std::optional<PinholeCamera> readSimMetaCamera(const std::filesystem::path& meta) {
+// The file's JSON; InputError naming the file (and the line of a parse error).
+nlohmann::json readJson(const std::filesystem::path& meta) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(meta, ec)) throw InputError(meta, 0, "expected a regular file");
   std::ifstream in(meta);
@@ -40,6 +39,13 @@ std::optional<PinholeCamera> readSimMetaCamera(const std::filesystem::path& meta
     if (const auto at = why.find(": "); at != std::string::npos) why = why.substr(at + 2);
     throw InputError(meta, lineAt(text, e.byte == 0 ? 0 : e.byte - 1), "not valid JSON: " + why);
   }
+  return j;
+}
+
+}  // namespace
+
+std::optional<PinholeCamera> readSimMetaCamera(const std::filesystem::path& meta) {
+  const nlohmann::json j = readJson(meta);
   if (!j.is_object() || !j.contains("settings") || !j["settings"].is_object() || !j["settings"].contains("camera"))
     return std::nullopt;
   const nlohmann::json& c = j["settings"]["camera"];
@@ -81,6 +87,27 @@ std::optional<PinholeCamera> readSimMetaCamera(const std::filesystem::path& meta
     throw InputError(meta, 0, e.what());
   }
   return cam;
+}
+
+std::vector<std::pair<double, double>> readSimMetaKidnaps(const std::filesystem::path& meta) {
+  const nlohmann::json j = readJson(meta);
+  std::vector<std::pair<double, double>> gaps;
+  if (!j.is_object() || !j.contains("kidnaps")) return gaps;
+  const nlohmann::json& k = j["kidnaps"];
+  if (!k.is_array()) throw InputError(meta, 0, "kidnaps must be an array");
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    const auto& g = k[i];
+    auto number = [&](const char* key) {
+      if (!g.is_object() || !g.contains(key) || !g[key].is_number() || !std::isfinite(g[key].get<double>()))
+        throw InputError(meta, 0, fmt::format("kidnaps[{}].{} must be a finite number of seconds", i, key));
+      return g[key].get<double>();
+    };
+    const double start = number("start_s"), duration = number("duration_s");
+    if (start <= 0 || duration <= 0)
+      throw InputError(meta, 0, fmt::format("kidnaps[{}]: start_s and duration_s must be > 0", i));
+    gaps.emplace_back(start, duration);
+  }
+  return gaps;
 }
 
 }  // namespace ilslam

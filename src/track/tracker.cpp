@@ -55,11 +55,14 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
     updateLastFrame();
     const bool had_track = state_ == TrackingState::Ok || state_ == TrackingState::Weak;
     bool matched = false;  // a pose from matches, before the local map decides whether it is good enough
-    if (had_track) matched = (velocity_ && trackWithMotionModel(f)) || trackReferenceKeyFrame(f);
-    if (!matched && state_ != TrackingState::Ok) {
+    // Weak or lost: relocalisation first (ORB-SLAM3's "recently lost"). After a jump the motion model's wide search
+    // can lock onto a repeated texture (a tiled floor) a metre away and grow from a few matches into a wrong track;
+    // relocalisation's 50 verified inliers from a recognised keyframe are the stronger evidence.
+    if (state_ != TrackingState::Ok) {
       matched = relocalise(f);
       r.relocalised = matched;
     }
+    if (!matched && had_track) matched = (velocity_ && trackWithMotionModel(f)) || trackReferenceKeyFrame(f);
     if (matched) {
       r.inliers = trackLocalMap(f);
       const bool recently_relocalised = f.id < last_relocalisation_frame_ + 30 && relocalisations_ > 0;
@@ -136,6 +139,8 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   rec.tracked = ok || weak;
   rec.weak = weak;
   rec.predicted = predicted;
+  rec.relocalised = r.relocalised && ok;
+  rec.new_map = r.new_map;
   if (rec.tracked && reference_) {
     rec.reference = reference_.get();
     rec.T_c_ref = f.T_cw * reference_->poseInverse();
@@ -569,6 +574,39 @@ bool Tracker::relocaliseFromMatches(Frame& f, const KeyFrame& kf, const std::vec
   if (!cv::solvePnPRansac(obj, img, c.cameraMatrix(), cv::noArray(), rvec, tvec, false, 300, 4.0f, 0.99, inl) ||
       inl.size() < 10)
     return false;
+  // OpenCV refines the RANSAC model on its inliers with an iterative solver that can run off to a degenerate pose
+  // (every point hundreds of metres ahead) and still reports the RANSAC inliers: keep only the inliers the
+  // returned pose really explains, and solve once more from them by EPnP (no iteration to diverge) when it lost some.
+  auto explained = [&](const cv::Mat& rv, const cv::Mat& tv) {
+    std::vector<cv::Point2f> proj;
+    cv::projectPoints(obj, rv, tv, c.cameraMatrix(), cv::noArray(), proj);
+    std::vector<int> kept;
+    for (int k : inl) {
+      const cv::Point2f d = proj[k] - img[k];
+      if (d.dot(d) <= 16.0f) kept.push_back(k);
+    }
+    return kept;
+  };
+  std::vector<int> kept = explained(rvec, tvec);
+  if (kept.size() < inl.size()) {
+    std::vector<cv::Point3f> inl_obj;
+    std::vector<cv::Point2f> inl_img;
+    for (int k : inl) {
+      inl_obj.push_back(obj[k]);
+      inl_img.push_back(img[k]);
+    }
+    cv::Mat rv, tv;
+    if (cv::solvePnP(inl_obj, inl_img, c.cameraMatrix(), cv::noArray(), rv, tv, false, cv::SOLVEPNP_EPNP)) {
+      std::vector<int> again = explained(rv, tv);
+      if (again.size() > kept.size()) {
+        kept = std::move(again);
+        rvec = rv;
+        tvec = tv;
+      }
+    }
+  }
+  if (kept.size() < 10) return false;
+  inl = std::move(kept);
   cv::Mat R;
   cv::Rodrigues(rvec, R);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -577,7 +615,10 @@ bool Tracker::relocaliseFromMatches(Frame& f, const KeyFrame& kf, const std::vec
     T.translation()[a] = tvec.at<double>(a);
   }
   f.T_cw = T;
+  // The pose rests on these point matches alone: no match of an earlier attempt on this frame (lines included, which
+  // would pull the optimisation towards that attempt's pose) may stay.
   std::fill(f.points.begin(), f.points.end(), nullptr);
+  std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
   for (int k : inl) f.points[idx[k]] = matches[idx[k]];
   int good = optimizePose(f);
   if (good < 10) return false;

@@ -53,6 +53,8 @@ struct TrackedFrameRecord {
   bool tracked = false;  // the frame has a pose
   bool weak = false;     // ... from weak tracking (TrackingState::Weak)
   bool predicted = false;  // ... predicted by the motion model alone (until tracking recovers and interpolates it)
+  bool relocalised = false;  // the pose came from relocalisation
+  bool new_map = false;      // the frame started a new map of the atlas
 };
 
 class Tracker {

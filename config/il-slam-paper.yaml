@@ -52,6 +52,7 @@ loop:
   min_inliers: 20
   min_projection_matches: 40
   global_ba: true
+  global_ba_lines: false
   essential_min_weight: 100
   pose_graph_iterations: 20
 rgbd:

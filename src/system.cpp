@@ -68,6 +68,7 @@ System::System(const SystemSettings& settings)
   map_ = std::make_unique<Map>();
   settings_.mapping.lines = settings_.lines;
   settings_.mapping.line_optimisation = settings_.line_optimisation;
+  settings_.loop.line_optimisation = settings_.line_optimisation;
   mapper_ = std::make_unique<LocalMapper>(*map_, settings_.mapping, !settings_.deterministic);
   tracker_ = std::make_unique<Tracker>(*map_, *mapper_, settings_.tracking, settings_.lines, settings_.line_optimisation);
   loadVocabulary();

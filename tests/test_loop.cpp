@@ -161,6 +161,11 @@ TEST(LoopClosing, GlobalBundleAdjustmentLeavesMapLinesOut) {
   EXPECT_EQ(p->position(), point);
   EXPECT_EQ(ml->start(), start);
   EXPECT_EQ(ml->end(), end);
+  // The measurement baseline (loop.global_ba_lines) puts the line in and hands its endpoints out, writing nothing.
+  BundleOutput with_lines;
+  EXPECT_EQ(runBundleAdjustment(buildGlobalProblem(map, true), map, nullptr, &with_lines).line_observations, 3);
+  ASSERT_EQ(with_lines.line_endpoints.count(ml.get()), 1u);
+  EXPECT_EQ(ml->start(), start);
   // The local window, for contrast, optimises the line.
   EXPECT_EQ(runBundleAdjustment(buildLocalWindow(kfs[2].get(), 20, true), map, nullptr).line_observations, 3);
 }

@@ -696,7 +696,8 @@ void LoopCloser::stopGlobalBundleAdjustment() {
 
 void LoopCloser::runGlobalBundleAdjustment(std::uint64_t loop_kf_id) {
   const auto t0 = std::chrono::steady_clock::now();
-  const BundleProblem problem = buildGlobalProblem(map_);  // points only: no map line is a parameter
+  // Points only (the paper): no map line is a parameter, unless the measurement baseline asks for them.
+  const BundleProblem problem = buildGlobalProblem(map_, settings_.global_ba_lines, settings_.line_optimisation);
   BundleOutput out;
   const BundleResult r = runBundleAdjustment(problem, map_, &gba_abort_, &out);
   bool merged = false;
@@ -742,6 +743,10 @@ void LoopCloser::runGlobalBundleAdjustment(std::uint64_t loop_kf_id) {
       for (const auto& [k, T] : before) by_id[k->id] = k;
       for (const auto& l : map_.mapLines()) {  // lines are no BA parameters: they move with their keyframe
         if (l->isBad()) continue;
+        if (auto it = out.line_endpoints.find(l.get()); it != out.line_endpoints.end()) {
+          l->setEndpoints(it->second.first, it->second.second);
+          continue;
+        }
         KeyFrame* a = anchorOf(by_id.count(l->first_keyframe_id) ? by_id[l->first_keyframe_id] : nullptr,
                                l->observations(), before);
         if (!a) continue;

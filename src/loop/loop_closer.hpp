@@ -18,6 +18,7 @@
 #include "loop/keyframe_database.hpp"
 #include "map/map.hpp"
 #include "mapping/local_mapper.hpp"
+#include "optimize/line_residual.hpp"
 
 namespace ilslam {
 
@@ -32,6 +33,10 @@ struct LoopSettings {
   int min_inliers = 20;             // RANSAC inliers
   int min_projection_matches = 40;  // matches after guided matching by projection (ORB-SLAM's 40)
   bool global_ba = true;            // global BA (points only) after the pose graph
+  // Map lines as global BA parameters too. Not the paper's method (lines never take part in global BA): the baseline
+  // that measures what leaving them out saves (docs/slam.md). Uses line_optimisation, which System copies from lines.*.
+  bool global_ba_lines = false;
+  LineOptimisation line_optimisation;
   int essential_min_weight = 100;   // covisibility edges of the essential graph
   int pose_graph_iterations = 20;
 };

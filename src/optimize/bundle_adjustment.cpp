@@ -42,12 +42,16 @@ BundleProblem buildLocalWindow(KeyFrame* kf, std::size_t max_keyframes, bool wit
   return bp;
 }
 
-BundleProblem buildGlobalProblem(const Map& map) {
+BundleProblem buildGlobalProblem(const Map& map, bool with_lines, const LineOptimisation& lo) {
   BundleProblem bp;
+  bp.line_optimisation = lo;
   for (const auto& kf : map.keyFrames()) bp.free_keyframes.push_back(kf.get());
   for (const auto& p : map.mapPoints())
     if (!p->isBad()) bp.points.push_back(p);
-  return bp;  // no lines: global BA is points only
+  if (with_lines)
+    for (const auto& l : map.mapLines())
+      if (!l->isBad()) bp.lines.push_back(l);
+  return bp;
 }
 
 namespace {
@@ -187,6 +191,10 @@ BundleResult runBundleAdjustment(const BundleProblem& bp, Map& map, const std::a
     for (KeyFrame* kf : bp.free_keyframes) output->poses[kf] = parametersToPose(poses[kf].data());
     for (std::size_t i = 0; i < bp.points.size(); ++i)
       output->positions[bp.points[i].get()] = Eigen::Vector3d(points[i][0], points[i][1], points[i][2]);
+    for (std::size_t i = 0; i < bp.lines.size(); ++i) {
+      const auto& p = line_params[i];
+      output->line_endpoints[bp.lines[i].get()] = {Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Vector3d(p[3], p[4], p[5])};
+    }
     return result;
   }
 

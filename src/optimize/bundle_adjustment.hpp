@@ -17,7 +17,7 @@ struct BundleProblem {
   std::vector<KeyFrame*> free_keyframes;
   std::vector<KeyFrame*> fixed_keyframes;
   std::vector<MapPointPtr> points;
-  std::vector<MapLinePtr> lines;  // empty for the global problem, by construction
+  std::vector<MapLinePtr> lines;  // empty for the global problem unless asked for (a measurement baseline)
   LineOptimisation line_optimisation;
 };
 
@@ -25,8 +25,9 @@ struct BundleProblem {
 // With `with_lines`, the map lines the free keyframes observe take part too.
 BundleProblem buildLocalWindow(KeyFrame* kf, std::size_t max_keyframes = 20, bool with_lines = true,
                                const LineOptimisation& line_optimisation = {});
-// Every active keyframe free (but the first, the map's anchor) and every map point; no lines.
-BundleProblem buildGlobalProblem(const Map& map);
+// Every active keyframe free (but the first, the map's anchor) and every map point; no lines (the paper), unless
+// `with_lines`: the baseline that measures what leaving them out saves (LoopSettings::global_ba_lines).
+BundleProblem buildGlobalProblem(const Map& map, bool with_lines = false, const LineOptimisation& line_optimisation = {});
 
 struct BundleResult {
   bool aborted = false;
@@ -43,6 +44,7 @@ struct BundleResult {
 struct BundleOutput {
   std::map<KeyFrame*, Eigen::Isometry3d, KeyFrameIdLess> poses;
   std::map<MapPoint*, Eigen::Vector3d> positions;
+  std::map<MapLine*, std::pair<Eigen::Vector3d, Eigen::Vector3d>> line_endpoints;  // only when lines took part
 };
 BundleResult runBundleAdjustment(const BundleProblem& problem, Map& map, const std::atomic<bool>* abort,
                                  BundleOutput* output = nullptr);

@@ -93,6 +93,9 @@ std::vector<Setting> declare() {
               "inlier matches after guided matching by projection and refinement"),
       boolean("loop", "global_ba", ILSLAM_FIELD(loop.global_ba),
               "global bundle adjustment (points only) on its own thread after each loop"),
+      boolean("loop", "global_ba_lines", ILSLAM_FIELD(loop.global_ba_lines),
+              "map lines as global BA parameters too: not the paper's method, the baseline that measures what "
+              "leaving them out saves"),
       integer("loop", "essential_min_weight", ILSLAM_FIELD(loop.essential_min_weight), 1, kMany, "points",
               "covisibility edges of the essential graph share at least this many points"),
       integer("loop", "pose_graph_iterations", ILSLAM_FIELD(loop.pose_graph_iterations), 1, 1000, "",
@@ -270,6 +273,7 @@ const std::vector<FixedField>& fieldsNotUserSettable() {
        "switch, not a behaviour"},
       {"mapping.lines", "System copies lines.* into it, so that mapping and tracking match lines alike"},
       {"mapping.line_optimisation", "System copies lines.residual and lines.sigma_px into it"},
+      {"loop.line_optimisation", "System copies lines.residual and lines.sigma_px into it"},
   };
   return fixed;
 }

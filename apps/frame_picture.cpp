@@ -15,13 +15,17 @@ cv::Mat drawFramePicture(const cv::Mat& bgr, const TrackOutput& out, double thre
     cv::rectangle(img, cv::Rect(d.box), d.class_name == kMovingClass ? cv::Scalar(255, 0, 255) : cv::Scalar(0, 255, 255), 2);
   for (const auto& d : out.moving_regions) cv::rectangle(img, cv::Rect(d.box), cv::Scalar(255, 0, 255), 2);
   for (std::size_t i = 0; i < out.line_segments.size(); ++i) {
-    const uint8_t s = out.line_status[i];
-    const cv::Scalar c = s == 1 ? red : s == 2 ? orange : s == 3 ? cyan : blue;
+    const LineFate s = out.line_status[i];
+    const cv::Scalar c = s == LineFate::InRegion    ? red
+                         : s == LineFate::Geometric ? orange
+                         : s == LineFate::Matched   ? cyan
+                                                    : blue;
     cv::line(img, out.line_segments[i].first, out.line_segments[i].second, c, 2, cv::LINE_AA);
   }
   for (std::size_t i = 0; i < out.raw_points.size(); ++i) {
-    const uint8_t r = out.removal[i];
-    cv::circle(img, out.raw_points[i], 2, r == 0 ? green : r == 1 ? red : orange, -1, cv::LINE_AA);
+    const KeypointFate r = out.removal[i];
+    cv::circle(img, out.raw_points[i], 2, r == KeypointFate::Kept ? green : r == KeypointFate::InRegion ? red : orange, -1,
+               cv::LINE_AA);
   }
   const bool point_line = out.mode == FeatureMode::PointLine;
   const std::string text = fmt::format("Q = {:.2f} (th {:.2f})  {}", out.quality.score, threshold,

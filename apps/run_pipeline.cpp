@@ -73,11 +73,11 @@ void addLineRemovalQuality(const TrackOutput& out, const cv::Mat& gt_mask, LineR
     LineFeature l;
     l.raw_samples = segmentSamples(out.line_segments[k].first, out.line_segments[k].second);
     const bool dynamic = samplesInMask(l, gt_mask) >= 3;
-    const uint8_t status = out.line_status[k];  // LineRemoval, or 3: kept and matched
-    const bool by_epipolar = status == static_cast<uint8_t>(LineRemoval::Epipolar);
+    const LineFate status = out.line_status[k];
+    const bool by_epipolar = status == LineFate::Geometric;
     ++q.lines;
     q.dynamic += dynamic;
-    q.dynamic_removed += dynamic && (by_epipolar || status == static_cast<uint8_t>(LineRemoval::Region));
+    q.dynamic_removed += dynamic && (by_epipolar || status == LineFate::InRegion);
     if (by_epipolar) ++q.removed_epipolar, q.removed_epipolar_static += !dynamic;
   }
 }
@@ -300,9 +300,9 @@ RunSummary runDataset(const RunOptions& o) {
           const bool dynamic = m.at<uint8_t>(y, x) != 0;
           ++quality.keypoints;
           quality.dynamic += dynamic;
-          quality.dynamic_removed += dynamic && out.removal[k] != 0;
-          if (out.removal[k] == 1) ++quality.removed_step1, quality.removed_step1_static += !dynamic;
-          if (out.removal[k] == 2) ++quality.removed_step2, quality.removed_step2_static += !dynamic;
+          quality.dynamic_removed += dynamic && out.removal[k] != KeypointFate::Kept;
+          if (out.removal[k] == KeypointFate::InRegion) ++quality.removed_step1, quality.removed_step1_static += !dynamic;
+          if (out.removal[k] == KeypointFate::Geometric) ++quality.removed_step2, quality.removed_step2_static += !dynamic;
         }
     }
     frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());

@@ -392,7 +392,9 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
     in_region.resize(raw.size(), 0);
     for (std::size_t i = 0; i < raw.size(); ++i) {
       out.raw_points.push_back(raw[i].pt);
-      out.removal.push_back(keep[i] ? 0 : (in_region[i] ? 1 : 2));
+      out.removal.push_back(keep[i]        ? KeypointFate::Kept
+                            : in_region[i] ? KeypointFate::InRegion
+                                           : KeypointFate::Geometric);
     }
   }
   auto frame = std::make_unique<Frame>(next_frame_id_++, timestamp, raw, desc, keep,
@@ -432,8 +434,8 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
     // Kept lines matched to the map (or the last frame) are drawn as matched.
     std::size_t k = 0;
     for (std::size_t i = 0; i < out.line_status.size(); ++i)
-      if (out.line_status[i] == 0) {
-        if (k < r.line_matched.size() && r.line_matched[k]) out.line_status[i] = 3;
+      if (out.line_status[i] == LineFate::Kept) {
+        if (k < r.line_matched.size() && r.line_matched[k]) out.line_status[i] = LineFate::Matched;
         ++k;
       }
   }
@@ -474,7 +476,9 @@ std::vector<LineFeature> System::extractStaticLines(LineCandidates candidates, c
     out.lines_removed_by_regions += removal[i] == LineRemoval::Region;
     if (settings_.collect_removal_details) {
       out.line_segments.emplace_back(all[i].raw_samples[0], all[i].raw_samples[4]);
-      out.line_status.push_back(static_cast<uint8_t>(removal[i]));
+      out.line_status.push_back(removal[i] == LineRemoval::Kept     ? LineFate::Kept
+                                : removal[i] == LineRemoval::Region ? LineFate::InRegion
+                                                                    : LineFate::Geometric);
     }
     if (removal[i] != LineRemoval::Kept) continue;
     line_extractor_.attachDepth(all[i], depth);

@@ -545,10 +545,10 @@ TEST(DynamicSystem, BoxesRefinedByDepthKeepTheBackgroundAndStillRemoveThePeople)
       for (std::size_t k = 0; k < out.raw_points.size(); ++k) {
         const bool person = inMask(truth, out.raw_points[k]);
         c.static_points += !person;
-        c.static_in_regions += !person && out.removal[k] == 1;
-        c.static_kept += !person && out.removal[k] == 0;
+        c.static_in_regions += !person && out.removal[k] == KeypointFate::InRegion;
+        c.static_kept += !person && out.removal[k] == KeypointFate::Kept;
         c.people += person;
-        c.people_kept += person && out.removal[k] == 0;
+        c.people_kept += person && out.removal[k] == KeypointFate::Kept;
       }
     }
     system.shutdown();

@@ -90,6 +90,11 @@ struct FrameInput {
   cv::Mat dynamic_mask;  // CV_8U, non-zero = dynamic
 };
 
+// What became of an extracted keypoint (TrackOutput::removal).
+enum class KeypointFate : uint8_t { Kept, InRegion, Geometric };  // Geometric: the epipolar or reprojection check
+// What became of an extracted line (TrackOutput::line_status).
+enum class LineFate : uint8_t { Kept, InRegion, Geometric, Matched };  // Matched: kept and matched in tracking
+
 struct TrackOutput {
   TrackingState state = TrackingState::NotInitialized;
   Eigen::Isometry3d T_wc = Eigen::Isometry3d::Identity();  // camera-to-world
@@ -102,17 +107,17 @@ struct TrackOutput {
   bool detection_ran = false;
   bool reextracted = false;  // features extracted again outside the dynamic regions
   std::vector<cv::Point2f> raw_points;  // with collect_removal_details: every extracted keypoint ...
-  std::vector<uint8_t> removal;         // ... and what removed it: 0 kept, 1 dynamic region, 2 epipolar or reprojection check
+  std::vector<KeypointFate> removal;    // ... and what became of it
   // The feature-aware decision and the lines of a Point-Line frame.
   FeatureMode mode = FeatureMode::Point;
   FeatureQuality quality;
   double lines_ms = 0;                  // extraction, removal and depth of lines
   int lines_extracted = 0, lines_removed_by_regions = 0, lines_removed_by_epipolar = 0, lines_with_3d = 0;
   int line_inliers = 0;                 // lines that took part in the final pose
-  // With collect_removal_details: every extracted line (raw image endpoints) and its fate (LineRemoval, or 3 for
-  // a kept line matched to the map), the detections used and the dynamic mask.
+  // With collect_removal_details: every extracted line (raw image endpoints) and its fate, the detections used and
+  // the dynamic mask.
   std::vector<std::pair<cv::Point2f, cv::Point2f>> line_segments;
-  std::vector<uint8_t> line_status;
+  std::vector<LineFate> line_status;
   std::vector<Detection> detections;
   std::vector<Detection> moving_regions;  // found by the reprojection check in this frame (class "moving")
   cv::Mat dynamic_mask;                   // CV_8U, non-zero = dynamic (empty without dynamic removal)

@@ -305,7 +305,11 @@ bool LoopCloser::detectLoop(const KeyFramePtr& kf) {
     return false;
   }
   // A keyframe of mostly moving people neither makes a loop nor breaks the consistency of the others.
-  if (kf->dynamic_fraction > settings_.max_dynamic_fraction) return false;
+  if (kf->dynamic_fraction > settings_.max_dynamic_fraction) {
+    spdlog::debug("loop: keyframe {} (t {:.2f}) skipped: {:.0f} % dynamic", kf->id, kf->timestamp,
+                  100 * kf->dynamic_fraction);
+    return false;
+  }
   // The bar: the lowest score of the keyframe against its covisible keyframes.
   double min_score = 1.0;
   bool any = false;
@@ -319,6 +323,7 @@ bool LoopCloser::detectLoop(const KeyFramePtr& kf) {
   for (const auto& c : database_.loopCandidates(*kf, min_score))
     if (!c->isBad() && c->dynamic_fraction <= settings_.max_dynamic_fraction) candidates.push_back(c);
   if (candidates.empty()) {
+    spdlog::debug("loop: keyframe {} (t {:.2f}): bar {:.4f}, no candidate", kf->id, kf->timestamp, min_score);
     consistent_groups_.clear();
     return false;
   }
@@ -350,6 +355,8 @@ bool LoopCloser::detectLoop(const KeyFramePtr& kf) {
     if (!consistent_for_some) current_groups.emplace_back(group, 0);
   }
   consistent_groups_ = std::move(current_groups);
+  spdlog::debug("loop: keyframe {} (t {:.2f}): bar {:.4f}, {} candidates, {} consistent enough", kf->id, kf->timestamp,
+                min_score, candidates.size(), enough_consistent_.size());
   for (const auto& c : enough_consistent_) c->setNotErase(true);
   return !enough_consistent_.empty();
 }

@@ -370,7 +370,7 @@ RunSummary runDataset(const RunOptions& o) {
   }
   if (!gaps.empty() && ds.size() > 0)
     summary.kidnaps = gapRecoveries(gaps, ds.record(0).rgb_stamp, fed_stamps, summary.stats.relocalisation_stamps,
-                                    summary.stats.map_start_stamps, summary.ate ? &*summary.ate : nullptr);
+                                    summary.stats.map_start_stamps, camera, ground_truth ? *ground_truth : Trajectory{});
   if (o.out.empty()) return summary;
 
   writeTrajectory(o.out / "CameraTrajectory.txt", camera, "ilslam CameraTrajectory: every tracked frame, camera-to-world");

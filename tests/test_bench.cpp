@@ -196,14 +196,17 @@ TEST(BenchTables, KidnapTableGivesTheRecallWithinASecondAndTheWorstError) {
     return st;
   };
   BenchResult r;
-  r.cells = {cell("a 22:7", "aware", 1, withGap(0.1, 0.004, nullptr)),
+  r.cells = {cell("a 22:7", "aware", 1, withGap(0.1, 0.3, nullptr)),
              cell("a 22:7", "brute-force", 1, withGap(nullptr, nullptr, 0.2)),
-             cell("a 24:3", "aware", 1, withGap(1.5, 0.3, nullptr)),
+             cell("a 24:3", "aware", 1, withGap(1.5, 0.004, nullptr)),
              cell("a 24:3", "brute-force", 1, withGap(nullptr, nullptr, nullptr))};
   const std::string md = markdownTables(s, r);
-  EXPECT_NE(md.find("| a 22:7 | 0.10 | new map |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| a 24:3 | 1.50 (300 mm off) | none |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| relocalised within 1 s | 1 of 2 (50 %) | 0 of 2 (0 %) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| a 22:7 | 0.10 (300 mm off) | new map |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| a 24:3 | 1.50 | none |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| relocalised within 1 s, within 5 cm of the truth | 0 of 2 (0 %) | 0 of 2 (0 %) |"),
+            std::string::npos)
+      << md;  // 0.10 s but 300 mm off: wrong; 1.50 s: too late
+  EXPECT_NE(md.find("| wrong relocalisations (more than 5 cm off) | 1 | 0 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| delay: median / max (s) | 0.80 / 1.50 | - |"), std::string::npos) << md;
   EXPECT_NE(md.find("| largest error of a relocalised frame | 300 mm | - |"), std::string::npos) << md;
   r.cells = {cell("a 22:7", "aware", 1, stats(0.01, 0.005, 0.01))};

@@ -240,7 +240,8 @@ TEST(SimDesk, LoopDeskFollowsTheRealPathThroughATexturedScene) {
 }
 
 // The recovery of each gap counts from the first frame given after it, and only what happens before the next gap
-// belongs to it; the error of a relocalised frame is that of its ATE pair.
+// belongs to it; the error of a relocalised frame is that of the estimated motion since the last frame before the
+// gap, so a relocalisation onto a copy of the place shows its offset whatever the global alignment.
 TEST(KidnapRecovery, DelayCountsFromTheFirstFramePastTheGapUntilTheNextGap) {
   const double t0 = 100.0;
   std::vector<double> frames;
@@ -249,28 +250,36 @@ TEST(KidnapRecovery, DelayCountsFromTheFirstFramePastTheGapUntilTheNextGap) {
   EXPECT_TRUE(insideGap(gaps, t0, t0 + 5.0));
   EXPECT_FALSE(insideGap(gaps, t0, t0 + 7.0));  // [start, end)
   std::erase_if(frames, [&](double s) { return insideGap(gaps, t0, s); });
-  AteResult ate;
-  ate.stamps = {t0 + 7.3, t0 + 23.5};
-  ate.errors = {0.004, 0.25};
+  // The truth walks along x at 0.1 m/s; the estimate is the truth in another frame (rotated, shifted), except the
+  // frame relocalised at 23.5 s, put 0.25 m off along the estimate's own y.
+  const Eigen::Isometry3d frame = Eigen::Translation3d(1, 2, 3) * Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ());
+  Trajectory truth, estimate;
+  for (double s : frames) {
+    const Eigen::Isometry3d T(Eigen::Translation3d(0.1 * (s - t0), 0, 0));
+    truth.push_back(StampedPose::fromIsometry(s + 0.004, T));  // stamps of another clock, within 20 ms
+    Eigen::Isometry3d E = frame * T;
+    if (std::abs(s - (t0 + 23.5)) < 1e-6) E.translation() += frame.linear() * Eigen::Vector3d(0, 0.25, 0);
+    estimate.push_back(StampedPose::fromIsometry(s, E));
+  }
   // Gap 5:2 relocalises 0.3 s after frame 7.0; gap 20:3 starts a new map at 23.2 and relocalises at 23.5 (after a
   // relocalisation at 12 s that belongs to neither gap).
-  const auto r = gapRecoveries(gaps, t0, frames, {t0 + 7.3, t0 + 12.0, t0 + 23.5}, {t0 + 23.2}, &ate);
+  const auto r = gapRecoveries(gaps, t0, frames, {t0 + 7.3, t0 + 12.0, t0 + 23.5}, {t0 + 23.2}, estimate, truth);
   ASSERT_EQ(r.size(), 2u);
   EXPECT_EQ(r[0].gap.start_s, 5);
   ASSERT_TRUE(r[0].first_stamp_after && r[0].relocalised_after_s && r[0].relocalisation_error_m);
   EXPECT_NEAR(*r[0].first_stamp_after, t0 + 7.0, 1e-9);
   EXPECT_NEAR(*r[0].relocalised_after_s, 0.3, 1e-9);
-  EXPECT_NEAR(*r[0].relocalisation_error_m, 0.004, 1e-12);
+  EXPECT_NEAR(*r[0].relocalisation_error_m, 0.0, 1e-9);
   EXPECT_FALSE(r[0].new_map_after_s);
-  ASSERT_TRUE(r[1].relocalised_after_s && r[1].new_map_after_s);
+  ASSERT_TRUE(r[1].relocalised_after_s && r[1].new_map_after_s && r[1].relocalisation_error_m);
   EXPECT_NEAR(*r[1].relocalised_after_s, 0.5, 1e-9);
   EXPECT_NEAR(*r[1].new_map_after_s, 0.2, 1e-9);
-  EXPECT_NEAR(*r[1].relocalisation_error_m, 0.25, 1e-12);
-  // No relocalisation after the second gap: none, and without an ATE no error.
-  const auto none = gapRecoveries(gaps, t0, frames, {t0 + 7.3}, {}, nullptr);
+  EXPECT_NEAR(*r[1].relocalisation_error_m, 0.25, 1e-9);
+  // No relocalisation after the second gap: none; without ground truth no error.
+  const auto none = gapRecoveries(gaps, t0, frames, {t0 + 7.3}, {}, estimate, {});
   EXPECT_FALSE(none[1].relocalised_after_s);
   EXPECT_FALSE(none[0].relocalisation_error_m);
   // A gap at the very end has no frame after it.
-  const auto end = gapRecoveries({{29.5, 1}}, t0, frames, {}, {}, nullptr);
+  const auto end = gapRecoveries({{29.5, 1}}, t0, frames, {}, {}, {}, {});
   EXPECT_FALSE(end[0].first_stamp_after);
 }

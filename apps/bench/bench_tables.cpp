@@ -160,8 +160,10 @@ std::string backEndTable(const Suite& suite, const BenchResult& r) {
 
 // Relocalisation after each kidnap gap (stats.json "kidnaps"): per trial and method the seconds from the first
 // frame past the gap to the relocalisation ("new map" / "none" when there was none before the next gap), then per
-// method the recall within 1 s over every gap of every run, the median and largest delay, and the largest position
-// error of a relocalised frame (a wrong relocalisation shows there). Only when some run reports gaps.
+// method the recall (relocalised within 1 s and within kRightRelocalisationM of the truth, or without ground truth
+// to judge) over every gap of every run, the wrong relocalisations, the median and largest delay, and the largest
+// error of a relocalised frame. Only when some run reports gaps.
+constexpr double kRightRelocalisationM = 0.05;
 std::string kidnapTable(const Suite& suite, const BenchResult& r) {
   auto gapsOf = [](const CellResult& c) {
     return c.ok && c.stats.is_object() && c.stats.contains("kidnaps") && c.stats["kidnaps"].is_array()
@@ -186,17 +188,18 @@ std::string kidnapTable(const Suite& suite, const BenchResult& r) {
           std::string one = std::isfinite(d) ? fmt::format("{:.2f}", d) : std::isfinite(delay(g, "new_map_after_s"))
                                                                               ? std::string("new map")
                                                                               : std::string("none");
-          if (std::isfinite(e) && e > 0.05) one += fmt::format(" ({:.0f} mm off)", 1000 * e);
+          if (std::isfinite(e) && e > kRightRelocalisationM) one += fmt::format(" ({:.0f} mm off)", 1000 * e);
           cell += (cell.empty() ? "" : ", ") + one;
         }
       t += " " + (cell.empty() ? std::string("-") : cell) + " |";
     }
     t += "\n";
   }
-  std::string recall = "| relocalised within 1 s |", med = "| delay: median / max (s) |",
+  std::string recall = "| relocalised within 1 s, within 5 cm of the truth |",
+              wrong = "| wrong relocalisations (more than 5 cm off) |", med = "| delay: median / max (s) |",
               err = "| largest error of a relocalised frame |";
   for (const auto& m : suite.methods) {
-    int gaps = 0, within = 0;
+    int gaps = 0, within = 0, off = 0;
     std::vector<double> delays;
     double worst = kNaN;
     for (const auto& c : r.cells)
@@ -204,15 +207,17 @@ std::string kidnapTable(const Suite& suite, const BenchResult& r) {
         for (const auto& g : gapsOf(c)) {
           ++gaps;
           const double d = delay(g, "relocalised_after_s"), e = delay(g, "relocalisation_error_m");
-          if (std::isfinite(d)) delays.push_back(d), within += d <= 1.0;
+          const bool right = !std::isfinite(e) || e <= kRightRelocalisationM;
+          if (std::isfinite(d)) delays.push_back(d), within += d <= 1.0 && right, off += !right;
           if (std::isfinite(e) && !(e <= worst)) worst = e;
         }
     recall += gaps ? fmt::format(" {} of {} ({:.0f} %) |", within, gaps, 100.0 * within / gaps) : std::string(" - |");
+    wrong += fmt::format(" {} |", off);
     const Spread s = spreadOf(delays);
     med += s.n ? fmt::format(" {:.2f} / {:.2f} |", s.median, s.max) : std::string(" - |");
     err += std::isfinite(worst) ? fmt::format(" {:.0f} mm |", 1000 * worst) : std::string(" - |");
   }
-  return t + recall + "\n" + med + "\n" + err + "\n";
+  return t + recall + "\n" + wrong + "\n" + med + "\n" + err + "\n";
 }
 
 }  // namespace

@@ -11,10 +11,31 @@ bool insideGap(const std::vector<FrameGap>& gaps, double first_stamp, double sta
   return std::any_of(gaps.begin(), gaps.end(), [t](const FrameGap& g) { return t >= g.start_s && t < g.end_s(); });
 }
 
+namespace {
+
+// The pose of `t` stamped within 20 ms of `stamp` (the nearest), if any.
+std::optional<Eigen::Isometry3d> poseAt(const Trajectory& t, double stamp) {
+  const auto it = std::lower_bound(t.begin(), t.end(), stamp,
+                                   [](const StampedPose& p, double s) { return p.timestamp < s; });
+  const StampedPose* best = nullptr;
+  if (it != t.end()) best = &*it;
+  if (it != t.begin() && (!best || stamp - (it - 1)->timestamp < best->timestamp - stamp)) best = &*(it - 1);
+  if (!best || std::abs(best->timestamp - stamp) > 0.02) return std::nullopt;
+  return best->isometry();
+}
+
+}  // namespace
+
 std::vector<GapRecovery> gapRecoveries(const std::vector<FrameGap>& gaps, double first_stamp,
                                        const std::vector<double>& frame_stamps,
                                        const std::vector<double>& relocalisation_stamps,
-                                       const std::vector<double>& map_start_stamps, const AteResult* ate) {
+                                       const std::vector<double>& map_start_stamps, const Trajectory& estimate_in,
+                                       const Trajectory& ground_truth_in) {
+  auto byStamp = [](Trajectory t) {
+    std::stable_sort(t.begin(), t.end(), [](const StampedPose& a, const StampedPose& b) { return a.timestamp < b.timestamp; });
+    return t;
+  };
+  const Trajectory estimate = byStamp(estimate_in), ground_truth = byStamp(ground_truth_in);
   std::vector<FrameGap> sorted = gaps;
   std::sort(sorted.begin(), sorted.end(), [](const FrameGap& a, const FrameGap& b) { return a.start_s < b.start_s; });
   // The first stamp of `stamps` in [from, to).
@@ -35,12 +56,15 @@ std::vector<GapRecovery> gapRecoveries(const std::vector<FrameGap>& gaps, double
       const double back = *r.first_stamp_after;
       if (const auto s = firstIn(relocalisation_stamps, back, next)) {
         r.relocalised_after_s = *s - back;
-        if (ate) {
-          // The pair of the ATE nearest the relocalised frame (pairs are matched within the association window).
-          double best = std::numeric_limits<double>::infinity();
-          for (std::size_t k = 0; k < ate->stamps.size(); ++k)
-            if (std::abs(ate->stamps[k] - *s) < best) best = std::abs(ate->stamps[k] - *s), r.relocalisation_error_m = ate->errors[k];
-          if (best > 0.05) r.relocalisation_error_m.reset();
+        // The last frame before the gap (the frames are ascending).
+        const auto before = std::lower_bound(frame_stamps.begin(), frame_stamps.end(), first_stamp + r.gap.start_s);
+        if (before != frame_stamps.begin()) {
+          const double b = *(before - 1);
+          const auto eb = poseAt(estimate, b), er = poseAt(estimate, *s), gb = poseAt(ground_truth, b),
+                     gr = poseAt(ground_truth, *s);
+          if (eb && er && gb && gr)
+            r.relocalisation_error_m =
+                ((eb->inverse() * *er).translation() - (gb->inverse() * *gr).translation()).norm();
         }
       }
       if (const auto s = firstIn(map_start_stamps, back, next)) r.new_map_after_s = *s - back;

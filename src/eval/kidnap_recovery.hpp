@@ -5,7 +5,7 @@
 #include <optional>
 #include <vector>
 
-#include "eval/ate.hpp"
+#include "core/pose.hpp"
 
 namespace ilslam {
 
@@ -19,15 +19,20 @@ struct GapRecovery {
   std::optional<double> first_stamp_after;         // the first frame past the gap (none: the sequence ended)
   std::optional<double> relocalised_after_s;       // the first relocalisation before the next gap, from that frame
   std::optional<double> new_map_after_s;           // the first new map started there, likewise
-  std::optional<double> relocalisation_error_m;    // position error of the relocalised frame in the ATE alignment
+  // How wrong the relocalised pose is: the error of the estimated motion from the last frame before the gap to the
+  // relocalised frame against the true motion (metres). Local, so a relocalisation to the right place counts as
+  // right however the rest of the run drifted, and one to a copy of the place (repeated texture) shows its offset.
+  std::optional<double> relocalisation_error_m;
 };
 
-// `frame_stamps`: the stamps of the frames the run was given, ascending; `first_stamp`: the sequence's first
-// frame (gaps count from it); `ate`: the run's ATE (for the error of the relocalised frame; may be null).
+// `frame_stamps`: the stamps of the frames the run was given, ascending; `first_stamp`: the sequence's first frame
+// (gaps count from it); `estimate` and `ground_truth` (may be empty) give the relocalisation error (poses within
+// 20 ms of the frames' stamps).
 std::vector<GapRecovery> gapRecoveries(const std::vector<FrameGap>& gaps, double first_stamp,
                                        const std::vector<double>& frame_stamps,
                                        const std::vector<double>& relocalisation_stamps,
-                                       const std::vector<double>& map_start_stamps, const AteResult* ate);
+                                       const std::vector<double>& map_start_stamps, const Trajectory& estimate,
+                                       const Trajectory& ground_truth);
 
 // True when `stamp` lies in one of the gaps.
 bool insideGap(const std::vector<FrameGap>& gaps, double first_stamp, double stamp);

@@ -55,10 +55,14 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
     updateLastFrame();
     const bool had_track = state_ == TrackingState::Ok || state_ == TrackingState::Weak;
     bool matched = false;  // a pose from matches, before the local map decides whether it is good enough
-    // Weak or lost: relocalisation first (ORB-SLAM3's "recently lost"). After a jump the motion model's wide search
-    // can lock onto a repeated texture (a tiled floor) a metre away and grow from a few matches into a wrong track;
-    // relocalisation's 50 verified inliers from a recognised keyframe are the stronger evidence.
-    if (state_ != TrackingState::Ok) {
+    // Weak or lost, or after a gap in time: relocalisation first (ORB-SLAM3's "recently lost"). After a jump the
+    // motion model's or reference keyframe's wide search can lock onto a repeated texture (a tiled floor) a metre
+    // away and grow into a confident wrong track; relocalisation's 50 verified inliers from a recognised keyframe
+    // are the stronger evidence.
+    const bool time_gap = last_ && settings_.relocalise_after_gap_s > 0 &&
+                          f.timestamp - last_->timestamp > settings_.relocalise_after_gap_s;
+    if (time_gap) velocity_.reset();
+    if (state_ != TrackingState::Ok || time_gap) {
       matched = relocalise(f);
       r.relocalised = matched;
     }

@@ -533,6 +533,13 @@ std::vector<KeyFramePtr> Tracker::bruteForceRelocalisationCandidates() const {
   return candidates;
 }
 
+namespace {
+// Relocalisation's check against the measured depth (depthAgreement): measured on the kidnap trials, right
+// relocalisations had 0 of 159 points seen through, one onto a copy of the place 82 of 728.
+constexpr int kMinSeenThroughToReject = 20;
+constexpr double kMaxSeenThroughShare = 0.05;
+}  // namespace
+
 bool Tracker::relocalise(Frame& f) {
   // With a vocabulary: the keyframes the database finds similar (ORB-SLAM's rules), matched through the direct
   // index; without: a fixed sample of keyframes, matched exhaustively.
@@ -549,16 +556,55 @@ bool Tracker::relocalise(Frame& f) {
     if (kf->isBad()) continue;
     std::vector<MapPointPtr> matches;
     const int n = bow ? searchByBoW(*kf, f, 0.75, matches) : matchByDescriptor(*kf, f, 0.75, matches);
-    const bool found = n >= 15 && relocaliseFromMatches(f, *kf, matches);
-    spdlog::debug("frame {}: relocalisation against keyframe {} (t {:.2f}): {} matches{}", f.id, kf->id, kf->timestamp,
-                  n, found ? ", relocalised" : "");
+    bool found = n >= 15 && relocaliseFromMatches(f, *kf, matches);
+    DepthAgreement depth;
+    if (found) depth = depthAgreement(f, *kf);
+    // A copy of the place (the sim's carpet and walls repeat every 1.2 m; tiled floors do too) agrees with most of
+    // the measured depth, but some of the recognised neighbourhood's points then lie in free space: at the right
+    // place (nearly) none do.
+    const bool copy = depth.seen_through >= kMinSeenThroughToReject &&
+                      depth.seen_through > kMaxSeenThroughShare * (depth.agree + depth.seen_through);
+    spdlog::debug("frame {}: relocalisation against keyframe {} (t {:.2f}): {} matches{} (map against depth: {} "
+                  "agree, {} seen through{})",
+                  f.id, kf->id, kf->timestamp, n, found ? ", relocalised" : "", depth.agree, depth.seen_through,
+                  found && copy ? ": a copy of the place, rejected" : "");
+    found = found && !copy;
     if (!found) continue;
     reference_ = kf;
     last_relocalisation_frame_ = f.id;
     ++relocalisations_;
     return true;
   }
+  // Nothing of a failed (or rejected) attempt stays on the frame.
+  std::fill(f.points.begin(), f.points.end(), nullptr);
+  std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
   return false;
+}
+
+Tracker::DepthAgreement Tracker::depthAgreement(const Frame& f, const KeyFrame& kf) const {
+  DepthAgreement a;
+  if (f.depth_image.empty()) return a;
+  const PinholeCamera& c = f.sensor->camera;
+  std::set<MapPoint*> seen;
+  std::vector<KeyFrame*> kfs = kf.bestCovisible(10);
+  kfs.push_back(const_cast<KeyFrame*>(&kf));
+  for (KeyFrame* k : kfs) {
+    if (k->isBad()) continue;
+    for (const auto& p : k->validMapPoints()) {
+      if (!seen.insert(p.get()).second) continue;
+      const Eigen::Vector3d pc = f.T_cw * p->position();
+      if (pc.z() < 0.3) continue;
+      const int u = static_cast<int>(std::lround(c.fx * pc.x() / pc.z() + c.cx)),
+                v = static_cast<int>(std::lround(c.fy * pc.y() / pc.z() + c.cy));
+      if (u < 0 || v < 0 || u >= f.depth_image.cols || v >= f.depth_image.rows) continue;
+      const float d = f.depth_image.at<float>(v, u);
+      if (!(d > 0)) continue;
+      const double tolerance = std::max(0.1, 0.05 * d);
+      if (std::abs(pc.z() - d) <= tolerance) ++a.agree;
+      else if (pc.z() < d - tolerance) ++a.seen_through;  // farther: occluded by something nearer, no evidence
+    }
+  }
+  return a;
 }
 
 bool Tracker::relocaliseFromMatches(Frame& f, const KeyFrame& kf, const std::vector<MapPointPtr>& matches) {

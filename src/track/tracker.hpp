@@ -111,6 +111,13 @@ class Tracker {
   // The frame's pose from its matches with a keyframe's points: PnP-RANSAC, pose optimisation, guided search by
   // projection in the keyframe and again optimisation (ORB-SLAM's); true with at least 50 inliers.
   bool relocaliseFromMatches(Frame& f, const KeyFrame& kf, const std::vector<MapPointPtr>& matches);
+  // A relocalised pose against the measured depth: the map points of `kf` and its covisible keyframes that project
+  // into the frame either agree with the depth there or lie in front of the measured surface (the camera would see
+  // them and does not: the matches came from a copy of the place, e.g. a repeated texture).
+  struct DepthAgreement {
+    int agree = 0, seen_through = 0;
+  };
+  DepthAgreement depthAgreement(const Frame& f, const KeyFrame& kf) const;
   void computeBoW(Frame& f) const;  // bag of words and direct index, when there is a vocabulary
   // After a weak stretch ends in good tracking: its predicted poses become the interpolation between the measured
   // poses before and after it.

@@ -326,3 +326,36 @@ TEST(Relocalisation, AJumpToAMappedViewIsRelocalisedNotTrackedOnACopyOfTheFloorT
   EXPECT_EQ(out.state, TrackingState::Ok);
   EXPECT_LT((out.T_wc.translation() - mapped.translation()).norm(), 0.02);
 }
+
+// The check that rejects a relocalisation onto a copy of the place: map points of the recognised keyframe agree with
+// the measured depth where it matches them, are seen through where the measured surface lies behind them, and say
+// nothing where something nearer hides them.
+TEST(Relocalisation, MapPointsInFrontOfTheMeasuredDepthAreSeenThrough) {
+  const SensorModel s = test::fr3Sensor();
+  Map map;
+  std::vector<cv::KeyPoint> keys;
+  std::vector<float> depth;
+  for (int k = 0; k < 30; ++k) keys.emplace_back(100 + 15 * k, 240, 31.f), depth.push_back(2.0f);
+  Frame kf_frame(0, 0, keys, cv::Mat::zeros(30, 32, CV_8U), depth, &s);
+  auto kf = std::make_shared<KeyFrame>(map.nextKeyFrameId(), kf_frame);
+  map.addKeyFrame(kf);
+  for (int k = 0; k < 30; ++k) {
+    const Eigen::Vector3d pc = s.camera.backProject(keys[k].pt.x, keys[k].pt.y, 2.0);
+    auto p = std::make_shared<MapPoint>(map.nextMapPointId(), pc, kf.get());
+    p->addObservation(kf.get(), k);
+    kf->addMapPoint(p, k);
+    map.addMapPoint(p);
+  }
+  auto at = [&](float measured) {
+    Frame f(1, 1, keys, cv::Mat::zeros(30, 32, CV_8U), depth, &s);
+    f.depth_image = cv::Mat(480, 640, CV_32F, cv::Scalar(measured));
+    return depthAgreement(f, *kf);
+  };
+  const DepthAgreement same = at(2.05f), behind = at(3.0f), nearer = at(1.0f), none = at(0.0f);
+  EXPECT_EQ(same.agree, 30);
+  EXPECT_EQ(same.seen_through, 0);
+  EXPECT_EQ(behind.seen_through, 30);
+  EXPECT_EQ(behind.agree, 0);
+  EXPECT_EQ(nearer.agree + nearer.seen_through, 0);
+  EXPECT_EQ(none.agree + none.seen_through, 0);
+}

@@ -581,7 +581,7 @@ bool Tracker::relocalise(Frame& f) {
   return false;
 }
 
-Tracker::DepthAgreement Tracker::depthAgreement(const Frame& f, const KeyFrame& kf) const {
+DepthAgreement depthAgreement(const Frame& f, const KeyFrame& kf) {
   DepthAgreement a;
   if (f.depth_image.empty()) return a;
   const PinholeCamera& c = f.sensor->camera;

@@ -60,6 +60,15 @@ struct TrackedFrameRecord {
   bool new_map = false;      // the frame started a new map of the atlas
 };
 
+// A pose (f.T_cw) against the measured depth (f.depth_image): of the map points of `kf` and its 10 best covisible
+// keyframes that project into the frame where it has depth, those within max(0.1 m, 5 %) of it agree, and those in
+// front of it are seen through (the camera would see them and does not: after relocalisation, the matches came from
+// a copy of the place, e.g. a repeated texture). Points behind the measured surface are occluded: no evidence.
+struct DepthAgreement {
+  int agree = 0, seen_through = 0;
+};
+DepthAgreement depthAgreement(const Frame& f, const KeyFrame& kf);
+
 class Tracker {
  public:
   // In Point-Line frames (frame.mode) lines are matched and optimised with the points, with these settings.
@@ -111,13 +120,7 @@ class Tracker {
   // The frame's pose from its matches with a keyframe's points: PnP-RANSAC, pose optimisation, guided search by
   // projection in the keyframe and again optimisation (ORB-SLAM's); true with at least 50 inliers.
   bool relocaliseFromMatches(Frame& f, const KeyFrame& kf, const std::vector<MapPointPtr>& matches);
-  // A relocalised pose against the measured depth: the map points of `kf` and its covisible keyframes that project
-  // into the frame either agree with the depth there or lie in front of the measured surface (the camera would see
-  // them and does not: the matches came from a copy of the place, e.g. a repeated texture).
-  struct DepthAgreement {
-    int agree = 0, seen_through = 0;
-  };
-  DepthAgreement depthAgreement(const Frame& f, const KeyFrame& kf) const;
+
   void computeBoW(Frame& f) const;  // bag of words and direct index, when there is a vocabulary
   // After a weak stretch ends in good tracking: its predicted poses become the interpolation between the measured
   // poses before and after it.

@@ -30,8 +30,9 @@ struct TrackingSettings {
   int weak_min_inliers = 12;
   int weak_max_frames = 30;
   // A frame this much later than the last tracked one (dropped frames, a covered camera, a kidnap) may show the camera
-  // anywhere: no motion model, and relocalisation goes first, as in weak tracking (0: never).
-  double relocalise_after_gap_s = 0.5;
+  // anywhere: no motion model, and relocalisation goes first, as in weak tracking. 0: never (the default, chosen on
+  // the kidnap trials: 0.5 s fixed one trial and broke two, docs/slam.md "Kidnapped camera").
+  double relocalise_after_gap_s = 0.0;
   double local_map_radius = 3.0;     // search radius factor for local map points (ORB-SLAM uses 3 for RGB-D)
   std::size_t relocalisation_candidates = 40;
   int close_points_created = 100;    // at least this many depth points per new keyframe

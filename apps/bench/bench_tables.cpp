@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 
@@ -108,6 +109,18 @@ std::string methodColumnsHeader(const Suite& suite) {
   return head + "\n" + rule + "\n";
 }
 
+// One row per sequence, one cell per method: `cellText` of that sequence's and method's cells.
+std::string rowsPerSequence(const Suite& suite, const BenchResult& r,
+                            const std::function<std::string(const std::vector<const CellResult*>&)>& cellText) {
+  std::string t;
+  for (const auto& q : suite.sequences) {
+    t += "| " + q.name + " |";
+    for (const auto& m : suite.methods) t += " " + cellText(cellsOf(r, q.name, m.name)) + " |";
+    t += "\n";
+  }
+  return t;
+}
+
 // Loops closed / loop candidates rejected / maps / merges / relocalisations per cell (medians over the runs; '-'
 // where stats.json has no such entry), then the sums over every run of every sequence and how many sequences
 // closed a loop at all: on sequences without a revisit (suite false_loops) every closed loop is a false one.
@@ -122,17 +135,11 @@ std::string backEndTable(const Suite& suite, const BenchResult& r) {
                                                      &CellFigures::relocalisations};
   auto count = [](const Spread& s) { return s.n ? fmt::format("{:g}", s.median) : std::string("-"); };
   std::string t = "\n## Back end: loops closed / loop candidates rejected / maps / merges / relocalisations\n\n" +
-                  methodColumnsHeader(suite);
-  for (const auto& q : suite.sequences) {
-    t += "| " + q.name + " |";
-    for (const auto& m : suite.methods) {
-      const auto cells = cellsOf(r, q.name, m.name);
-      std::string cell;
-      for (const auto field : fields) cell += (cell.empty() ? "" : " / ") + count(metric(cells, field));
-      t += " " + cell + " |";
-    }
-    t += "\n";
-  }
+                  methodColumnsHeader(suite) + rowsPerSequence(suite, r, [&](const auto& cells) {
+                    std::string cell;
+                    for (const auto field : fields) cell += (cell.empty() ? "" : " / ") + count(metric(cells, field));
+                    return cell;
+                  });
   std::string sums = "| all runs: sums |", with_loops = "| sequences with a loop closed |";
   for (const auto& m : suite.methods) {
     std::string cell;
@@ -172,29 +179,22 @@ std::string kidnapTable(const Suite& suite, const BenchResult& r) {
   };
   if (std::none_of(r.cells.begin(), r.cells.end(), [&](const CellResult& c) { return !gapsOf(c).empty(); }))
     return "";
-  auto delay = [](const nlohmann::json& g, const char* key) {
-    return g.contains(key) && g[key].is_number() ? g[key].get<double>() : kNaN;
-  };
+  auto delay = [](const nlohmann::json& g, const char* key) { return number(g, {key}); };
   std::string t = "\n## Kidnap: seconds from coming back to relocalising (run 1; every gap of the trial)\n\n" +
-                  methodColumnsHeader(suite);
-  for (const auto& q : suite.sequences) {
-    t += "| " + q.name + " |";
-    for (const auto& m : suite.methods) {
-      const auto cells = cellsOf(r, q.name, m.name);
-      std::string cell;
-      if (!cells.empty())
-        for (const auto& g : gapsOf(*cells.front())) {
-          const double d = delay(g, "relocalised_after_s"), e = delay(g, "relocalisation_error_m");
-          std::string one = std::isfinite(d) ? fmt::format("{:.2f}", d) : std::isfinite(delay(g, "new_map_after_s"))
-                                                                              ? std::string("new map")
-                                                                              : std::string("none");
-          if (std::isfinite(e) && e > kRightRelocalisationM) one += fmt::format(" ({:.0f} mm off)", 1000 * e);
-          cell += (cell.empty() ? "" : ", ") + one;
-        }
-      t += " " + (cell.empty() ? std::string("-") : cell) + " |";
-    }
-    t += "\n";
-  }
+                  methodColumnsHeader(suite) + rowsPerSequence(suite, r, [&](const auto& cells) {
+                    std::string cell;
+                    if (!cells.empty())
+                      for (const auto& g : gapsOf(*cells.front())) {
+                        const double d = delay(g, "relocalised_after_s"), e = delay(g, "relocalisation_error_m");
+                        std::string one = std::isfinite(d)                               ? fmt::format("{:.2f}", d)
+                                          : std::isfinite(delay(g, "new_map_after_s")) ? std::string("new map")
+                                                                                        : std::string("none");
+                        if (std::isfinite(e) && e > kRightRelocalisationM)
+                          one += fmt::format(" ({:.0f} mm off)", 1000 * e);
+                        cell += (cell.empty() ? "" : ", ") + one;
+                      }
+                    return cell.empty() ? std::string("-") : cell;
+                  });
   std::string recall = "| relocalised within 1 s, within 5 cm of the truth |",
               wrong = "| wrong relocalisations (more than 5 cm off) |", med = "| delay: median / max (s) |",
               err = "| largest error of a relocalised frame |";

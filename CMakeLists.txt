@@ -39,7 +39,20 @@ if(ILSLAM_BUILD_FUZZERS)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d video dnn rgbd line_descriptor)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d video dnn)
+# OpenCV contrib is optional: its rgbd module gives the `ilslam odometry` baseline (and its test), line_descriptor
+# one benchmark (LBD line matching); the SLAM system needs neither.
+option(ILSLAM_WITH_OPENCV_CONTRIB "Use OpenCV contrib's rgbd and line_descriptor modules when installed" ON)
+set(ILSLAM_HAVE_OPENCV_RGBD OFF)
+set(ILSLAM_HAVE_OPENCV_LINE_DESCRIPTOR OFF)
+if(ILSLAM_WITH_OPENCV_CONTRIB AND TARGET opencv_rgbd)
+  set(ILSLAM_HAVE_OPENCV_RGBD ON)
+  list(APPEND OpenCV_LIBS opencv_rgbd)
+endif()
+if(ILSLAM_WITH_OPENCV_CONTRIB AND TARGET opencv_line_descriptor)
+  set(ILSLAM_HAVE_OPENCV_LINE_DESCRIPTOR ON)
+endif()
+message(STATUS "OpenCV contrib: rgbd ${ILSLAM_HAVE_OPENCV_RGBD}, line_descriptor ${ILSLAM_HAVE_OPENCV_LINE_DESCRIPTOR}")
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -63,6 +76,7 @@ else()
   message(STATUS "ONNX Runtime: not found (OpenCV DNN backend only)")
 endif()
 
+include(GNUInstallDirs)
 add_subdirectory(src)
 add_subdirectory(apps)
 if(ILSLAM_BUILD_TESTS)
@@ -76,3 +90,18 @@ if(ILSLAM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# `cmake --install build --prefix P`: the SLAM library, its headers and the CMake package (find_package(ilslam),
+# target ilslam::ilslam), the `ilslam` program and the shipped vocabulary (P/share/ilslam). docs/library.md.
+include(CMakePackageConfigHelpers)
+install(TARGETS ilslam_lib EXPORT ilslamTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ilslam DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT ilslamTargets NAMESPACE ilslam:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ilslam)
+configure_package_config_file(cmake/ilslamConfig.cmake.in ${CMAKE_BINARY_DIR}/ilslamConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ilslam)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/ilslamConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/ilslamConfig.cmake ${CMAKE_BINARY_DIR}/ilslamConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ilslam)
+install(TARGETS ilslam_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES vocab/ilslam_orb_vocab.bin DESTINATION ${CMAKE_INSTALL_DATADIR}/ilslam)

@@ -24,3 +24,10 @@ add_executable(ilslam_cli
 set_target_properties(ilslam_cli PROPERTIES OUTPUT_NAME ilslam)
 target_include_directories(ilslam_cli PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(ilslam_cli PRIVATE ilslam ilslam_report ilslam_bench_suite CLI11::CLI11)
+# Installed: the library beside the program's folder (P/bin, P/lib), ONNX Runtime where the build found it.
+set(ILSLAM_CLI_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+if(ILSLAM_HAVE_ONNXRUNTIME)
+  get_filename_component(ILSLAM_CLI_ORT_DIR ${ONNXRUNTIME_LIBRARY} DIRECTORY)
+  list(APPEND ILSLAM_CLI_RPATH ${ILSLAM_CLI_ORT_DIR})
+endif()
+set_target_properties(ilslam_cli PROPERTIES INSTALL_RPATH "${ILSLAM_CLI_RPATH}")

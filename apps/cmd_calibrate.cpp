@@ -5,6 +5,7 @@
 
 #include <fstream>
 
+#include "aware/feature_quality.hpp"
 #include "commands.hpp"
 #include "run_pipeline.hpp"
 

@@ -4,7 +4,9 @@
 
 #include "commands.hpp"
 #include "eval/ate.hpp"
+#ifdef ILSLAM_HAVE_OPENCV_RGBD
 #include "eval/odometry_baseline.hpp"
+#endif
 #include "io/trajectory_io.hpp"
 #include "io/tum_dataset.hpp"
 #include "run_pipeline.hpp"
@@ -25,6 +27,9 @@ void addOdometryCommand(CLI::App& app) {
       ->check(CLI::IsMember({"rgbd", "icp", "rgbdicp"}));
   cmd->add_option("--camera", a->run.camera, "auto, fr1, fr2, fr3 or bonn")->capture_default_str();
   cmd->callback([a] {
+#ifndef ILSLAM_HAVE_OPENCV_RGBD
+    throw std::runtime_error("odometry needs OpenCV contrib's rgbd module: this build has none");
+#else
     const SystemSettings settings = settingsFor(a->run);
     DatasetOptions dopt;
     dopt.depth_factor = settings.camera.depth_factor;
@@ -40,6 +45,7 @@ void addOdometryCommand(CLI::App& app) {
       const AteResult r = computeAte(readTrajectory(*gt), est);
       std::printf("ATE RMSE %.4f m\n", r.stats.rmse);
     }
+#endif
   });
 }
 

@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "commands.hpp"
-#include "io/camera.hpp"
+#include "ilslam/camera.hpp"
 #include "io/tum_dataset.hpp"
 #include "progress.hpp"
 #include "shared_paths.hpp"

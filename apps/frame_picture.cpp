@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "dynamic/dynamic_filter.hpp"
+
 namespace ilslam::cli {
 
 cv::Mat drawFramePicture(const cv::Mat& bgr, const TrackOutput& out, double threshold) {

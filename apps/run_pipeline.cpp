@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dynamic/detections_file.hpp"
+#include "dynamic/line_filter.hpp"
 #include "eval/bonn_groundtruth.hpp"
 #include "io/atomic_file.hpp"
 #include "io/sim_meta.hpp"

@@ -23,8 +23,10 @@ std::filesystem::path defaultVocabularyFile() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
-    const fs::path candidate = exe.parent_path().parent_path().parent_path() / shipped;
+    const fs::path candidate = exe.parent_path().parent_path().parent_path() / shipped;  // build/bin/ilslam
     if (fs::is_regular_file(candidate, ec)) return candidate;
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "ilslam" / shipped.filename();  // P/bin
+    if (fs::is_regular_file(installed, ec)) return installed;
   }
   return shipped;
 }

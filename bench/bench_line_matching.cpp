@@ -10,7 +10,7 @@
 #include <chrono>
 #include <cstdio>
 
-#include "core/pose.hpp"
+#include "ilslam/pose.hpp"
 #include "feature/line_extractor.hpp"
 #include "io/trajectory_io.hpp"
 #include "io/tum_dataset.hpp"

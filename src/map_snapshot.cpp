@@ -1,7 +1,7 @@
-// System::mapSnapshot and the keypoint colours it shows: kept apart from system.cpp, which is about tracking.
+// SystemImpl::mapSnapshot and the keypoint colours it shows: kept apart from system.cpp, which is about tracking.
 #include <algorithm>
 
-#include "ilslam/system.hpp"
+#include "system_impl.hpp"
 #include "map/keypoint_colours.hpp"
 
 namespace ilslam {
@@ -24,7 +24,7 @@ std::vector<cv::Vec3b> keypointColours(const std::vector<cv::KeyPoint>& raw, con
   return colours;
 }
 
-MapSnapshot System::mapSnapshot() const {
+MapSnapshot SystemImpl::mapSnapshot() const {
   // Poses and positions are read under the optimisers' lock, so no half-written bundle adjustment shows.
   std::lock_guard<std::mutex> lock(map_->updateMutex());
   MapSnapshot s;

@@ -1,4 +1,4 @@
-#include "ilslam/system.hpp"
+#include "system_impl.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -59,12 +59,10 @@ SensorModel makeSensor(const SystemSettings& s, const OrbExtractor& orb) {
 
 }  // namespace
 
-System::System(const SystemSettings& settings)
-    : settings_(settings), extractor_(settings.orb), line_extractor_(settings.lines, settings.camera) {
+SystemImpl::SystemImpl(const SystemSettings& settings)
+    : settings_(settings), frame_filter_(settings_) {
   settings_.camera.validate();
-  sensor_ = makeSensor(settings_, extractor_);
-  camera_K_ = settings_.camera.cameraMatrix();
-  if (settings_.camera.distorted()) camera_dist_ = settings_.camera.distortionCoeffs();
+  sensor_ = makeSensor(settings_, frame_filter_.orb());
   map_ = std::make_unique<Map>();
   settings_.mapping.lines = settings_.lines;
   settings_.mapping.line_optimisation = settings_.line_optimisation;
@@ -89,7 +87,7 @@ System::System(const SystemSettings& settings)
   }
 }
 
-System::~System() { shutdown(); }
+SystemImpl::~SystemImpl() { shutdown(); }
 
 namespace {
 // Identifies a vocabulary by its shape and word weights (FNV-1a over their little-endian bytes): two vocabularies
@@ -109,7 +107,7 @@ std::uint64_t vocabularyFingerprint(const Vocabulary& v) {
 }
 }  // namespace
 
-MapFileHeader System::mapFileHeader() const {
+MapFileHeader SystemImpl::mapFileHeader() const {
   MapFileHeader h;
   const PinholeCamera& c = settings_.camera;
   h.width = c.width, h.height = c.height;
@@ -125,7 +123,7 @@ MapFileHeader System::mapFileHeader() const {
   return h;
 }
 
-void System::loadMap(const std::filesystem::path& file) {
+void SystemImpl::loadMap(const std::filesystem::path& file) {
   const auto t0 = std::chrono::steady_clock::now();
   // Tracking starts in a loaded map by relocalising, which finds the map's keyframes through their bags of words.
   if (!vocabulary_)
@@ -148,7 +146,7 @@ void System::loadMap(const std::filesystem::path& file) {
   loaded_map_ = std::move(info);
 }
 
-MapFileInfo System::saveMap(const std::filesystem::path& file) const {
+MapFileInfo SystemImpl::saveMap(const std::filesystem::path& file) const {
   if (!shut_down_)
     throw std::logic_error("System::saveMap: call shutdown() first (the map must not change while it is written)");
   const auto t0 = std::chrono::steady_clock::now();
@@ -158,7 +156,7 @@ MapFileInfo System::saveMap(const std::filesystem::path& file) const {
   return info;
 }
 
-void System::loadVocabulary() {
+void SystemImpl::loadVocabulary() {
   const auto& file = settings_.vocabulary;
   std::error_code ec;
   if (file.empty() || !std::filesystem::is_regular_file(file, ec)) {
@@ -181,14 +179,14 @@ void System::loadVocabulary() {
   spdlog::debug("vocabulary {}: {} words, loaded in {:.0f} ms", file.string(), vocabulary_->wordCount(), msSince(t0));
 }
 
-System::DetectionResult System::runDetector(const cv::Mat& bgr) {
+SystemImpl::DetectionResult SystemImpl::runDetector(const cv::Mat& bgr) {
   std::lock_guard<std::mutex> lock(detector_mutex_);
   const auto t0 = std::chrono::steady_clock::now();
   auto dets = detector_->detect(bgr);
   return {std::move(dets), msSince(t0)};
 }
 
-void System::prefetchDetection(const cv::Mat& bgr, double timestamp) {
+void SystemImpl::prefetchDetection(const cv::Mat& bgr, double timestamp) {
   if (!settings_.dynamic.enabled || !detector_ || settings_.detector.asynchronous || shut_down_ || bgr.empty()) return;
   std::future<DetectionResult> dropped;  // declared before the lock: waited for after it is released
   std::lock_guard<std::mutex> lock(prefetch_mutex_);
@@ -198,7 +196,7 @@ void System::prefetchDetection(const cv::Mat& bgr, double timestamp) {
   prefetched_stamp_ = timestamp;
 }
 
-void System::shutdown() {
+void SystemImpl::shutdown() {
   if (shut_down_) return;
   shut_down_ = true;
   if (pending_.valid()) pending_.wait();
@@ -210,7 +208,7 @@ void System::shutdown() {
   if (loop_closer_) loop_closer_->shutdown();  // after the mapper: its last keyframes reach the loop closer first
 }
 
-TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double timestamp, const FrameInput& input) {
+TrackOutput SystemImpl::track(const cv::Mat& bgr, const cv::Mat& depth, double timestamp, const FrameInput& input) {
   if (shut_down_) throw std::logic_error("System::track called after shutdown()");
   if (bgr.empty() || depth.empty()) throw std::invalid_argument("System::track: empty colour or depth image");
   if (bgr.size() != depth.size() || depth.type() != CV_32FC1)
@@ -221,9 +219,8 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
                                             settings_.camera.width, settings_.camera.height));
   TrackOutput out;
   const DynamicSettings& dyn = settings_.dynamic;
-  const bool unchecked_frame = prev_gray_.empty();  // no previous frame for the geometric checks
   auto detect = [this](cv::Mat image) { return runDetector(image); };
-  // Detection runs on its own thread while ORB features are extracted on this one (or was started ahead by
+  // Detection runs on its own thread while the filter extracts features on this one (or was started ahead by
   // prefetchDetection).
   std::future<DetectionResult> sync_detection, dropped;
   const bool use_detector = dyn.enabled && detector_ && !input.detections && input.dynamic_mask.empty();
@@ -243,167 +240,37 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
     }
     if (!pending_.valid()) pending_ = std::async(std::launch::async, detect, bgr.clone());
   }
+  RegionSource regions;
+  regions.mask = input.dynamic_mask;
+  if (input.detections) {
+    regions.detections = [&input] { return *input.detections; };
+  } else if (sync_detection.valid()) {
+    regions.detector_running = true;
+    regions.detections = [&sync_detection, &out] {
+      auto [dets, ms] = sync_detection.get();
+      out.detector_ms = ms;
+      out.detection_ran = true;
+      return std::move(dets);
+    };
+  } else if (use_detector) {
+    regions.detections = [this] { return latest_detections_; };
+    regions.extra_margin_px = settings_.detector.async_margin_px;  // an earlier frame's: people have moved since
+  }
+  // Asynchronous detections are older already.
+  regions.one_frame_late =
+      settings_.detector.previous_frame && (input.detections || !settings_.detector.asynchronous);
+  std::optional<RigidMotion> prior;  // constant velocity: tracking's own motion model
+  if (tracker_->velocity()) prior = rigidMotionOf(*tracker_->velocity());
 
   auto t0 = std::chrono::steady_clock::now();
-  cv::Mat gray;
-  if (bgr.channels() == 3) cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
-  else gray = bgr;
-  std::vector<cv::KeyPoint> raw;
-  cv::Mat desc;
-  extractor_.extract(gray, raw, desc);
-  std::vector<char> keep(raw.size(), 1);
-  std::vector<char> in_region(raw.size(), 0);  // inside a dynamic region (step 1)
-  cv::Mat mask;
-  EpipolarResult epipolar;
-  ReprojectionResult reprojection;
-  std::vector<Detection> dets;
-  // Optical flow back to the previous frame, while the detector may still be running.
-  FlowTracks flow;
-  if (dyn.enabled && dyn.epipolar) flow = trackToPreviousFrame(prev_gray_, gray, raw);
-  // Lines do not depend on the detections: while the detector still works on this frame, extract them ahead when
-  // this frame will likely need them (lines always, or the last frame was Point-Line); unused if it turns out not to.
-  LineCandidates early;
-  const bool likely_point_line = settings_.line_use == LineUse::Always ||
-                                 (settings_.line_use == LineUse::Aware && last_mode_ == FeatureMode::PointLine);
-  if (sync_detection.valid() && likely_point_line) early = lineCandidates(gray);
-  if (dyn.enabled) {
-    // The regions before their refinement by depth. Re-extraction is decided on them: how much of the feature
-    // budget the objects and their surroundings took, not how much depth gave back (else the refinement would
-    // re-extract less and keep fewer static keypoints).
-    cv::Mat box_mask;
-    DynamicSettings region = dyn;
-    // The regions of the detections, refined by depth when set (box_mask: the same detections' whole boxes).
-    auto regionMask = [&](const std::vector<Detection>& d, const cv::Mat& boxes) {
-      return region.box_depth_margin_m > 0 ? dynamicRegionMask(d, bgr.size(), region, depth) : boxes;
-    };
-    if (!input.dynamic_mask.empty()) {
-      mask = box_mask = input.dynamic_mask;
-    } else {
-      if (input.detections) {
-        dets = *input.detections;
-      } else if (sync_detection.valid()) {
-        auto [d, ms] = sync_detection.get();
-        dets = std::move(d);
-        out.detector_ms = ms;
-        out.detection_ran = true;
-      } else if (use_detector) {
-        dets = latest_detections_;  // an earlier frame's: people have moved since, grow the boxes
-        region.box_margin_px += settings_.detector.async_margin_px;
-      }
-      // The paper's scheme: each frame is cleaned with the detections of the frame before it (a detector running
-      // beside tracking), here deterministic. Asynchronous detections are older already.
-      if (settings_.detector.previous_frame && (input.detections || !settings_.detector.asynchronous))
-        std::swap(dets, previous_frame_detections_);
-      dets = detection_memory_.update(dets, flow, raw, dyn);
-      box_mask = dynamicRegionMask(dets, bgr.size(), region);
-      mask = regionMask(dets, box_mask);
-    }
-    auto removeInRegions = [&] {
-      in_region.assign(raw.size(), 0);
-      for (std::size_t i = 0; i < raw.size(); ++i) in_region[i] = inMask(mask, raw[i].pt);
-      keep.assign(in_region.begin(), in_region.end());
-      for (auto& k : keep) k = !k;
-      return static_cast<int>(std::count(in_region.begin(), in_region.end(), 1));
-    };
-    out.removed_by_regions = removeInRegions();
-    const int in_boxes = static_cast<int>(
-        std::count_if(raw.begin(), raw.end(), [&](const cv::KeyPoint& kp) { return inMask(box_mask, kp.pt); }));
-    if (static_cast<int>(raw.size()) - in_boxes < dyn.reextract_below && in_boxes > 0) {
-      extractor_.extract(gray, raw, desc, mask);  // the feature budget to the static part only
-      out.reextracted = true;
-      removeInRegions();  // nothing should fall inside now; kept for corners at the mask's border
-      if (dyn.epipolar) flow = trackToPreviousFrame(prev_gray_, gray, raw);  // new keypoints, new flow
-    }
-    std::vector<char> removed_by_epipolar;
-    if (dyn.epipolar) {
-      epipolar = epipolarCheck(flow, prev_mask_, raw, keep, dyn);
-      if (dyn.moving_region_epipolar) {  // before the check, keep was exactly "not in a region"
-        removed_by_epipolar.resize(raw.size());
-        for (std::size_t i = 0; i < raw.size(); ++i) removed_by_epipolar[i] = !in_region[i] && !keep[i];
-      }
-      out.epipolar = epipolar.outcome;
-      out.removed_by_epipolar = epipolar.removed;
-    }
-    if (dyn.epipolar && dyn.reprojection) {
-      std::optional<RigidMotion> prior;  // constant velocity: tracking's own motion model
-      if (tracker_->velocity()) prior = rigidMotionOf(*tracker_->velocity());
-      reprojection = reprojectionCheck(flow, prev_depth_, prev_mask_, camera_K_, camera_dist_, raw, keep, dyn, prior,
-                                       removed_by_epipolar);
-      out.removed_by_reprojection = reprojection.removed;
-      // Held moving regions whose keypoints now move with the camera were false ones (blur or noise made static
-      // keypoints look alike off the motion once): released, and their keypoints on the motion come back.
-      std::vector<Detection> held_moving;
-      for (const auto& d : dets)
-        if (d.class_name == kMovingClass) held_moving.push_back(d);
-      if (!held_moving.empty() && reprojection.checked && input.dynamic_mask.empty()) {
-        std::vector<char> consistent;
-        const std::vector<char> with_camera = regionsMovingWithCamera(held_moving, flow, prev_depth_, camera_K_,
-                                                                      camera_dist_, raw, reprojection, dyn, consistent);
-        std::vector<Detection> released;
-        for (std::size_t r = 0; r < held_moving.size(); ++r)
-          if (with_camera[r]) released.push_back(held_moving[r]);
-        if (!released.empty()) {
-          detection_memory_.release(released);
-          // The frame's detections as given to the removal, released ones included: fed back as input (a
-          // detections file), they give the same frame.
-          if (settings_.collect_removal_details) out.detections = dets;
-          std::erase_if(dets, [&](const Detection& d) {
-            return std::any_of(released.begin(), released.end(), [&](const Detection& r) { return r.box == d.box; });
-          });
-          mask = regionMask(dets, dynamicRegionMask(dets, bgr.size(), region));
-          for (std::size_t i = 0; i < raw.size(); ++i)
-            if (in_region[i] && consistent[i] && !inMask(mask, raw[i].pt))
-              keep[i] = 1, in_region[i] = 0, --out.removed_by_regions;
-          out.regions_released = static_cast<int>(released.size());
-        }
-      }
-      // A group of keypoints moving alike is an object the detector missed: its region goes, and is held.
-      const std::vector<Detection> movers = movingRegions(reprojection, dyn, gray);
-      if (!movers.empty() && input.dynamic_mask.empty()) {
-        mask = mask | dynamicRegionMask(movers, bgr.size(), dyn, depth);
-        for (std::size_t i = 0; i < raw.size(); ++i)
-          if (keep[i] && inMask(mask, raw[i].pt)) keep[i] = 0, ++out.removed_by_reprojection;
-        detection_memory_.hold(movers);
-        if (settings_.collect_removal_details) out.moving_regions = movers;
-      }
-    }
-  }
-  // The feature-aware decision on the points that survived, then lines for a Point-Line frame.
-  std::vector<cv::Point2f> kept_points;
-  for (std::size_t i = 0; i < raw.size(); ++i)
-    if (keep[i]) kept_points.push_back(raw[i].pt);
-  out.quality = computeFeatureQuality(kept_points, gray.size(), settings_.quality);
-  out.mode = decideMode(settings_.line_use, out.quality.score, settings_.quality.threshold);
-  std::vector<LineFeature> lines;
-  if (out.mode == FeatureMode::PointLine) {
-    if (!early.ready) early = lineCandidates(gray);
-    lines = extractStaticLines(std::move(early), depth, mask, epipolar, reprojection, out);
-  }
-  last_mode_ = out.mode;
-  if (dyn.enabled) {  // owned copies: the caller may reuse its buffers (every camera driver does)
-    prev_gray_ = gray.data == bgr.data ? gray.clone() : gray;
-    prev_mask_ = mask.data == input.dynamic_mask.data ? mask.clone() : mask;
-    prev_depth_ = depth.clone();
-  }
-  if (settings_.collect_removal_details && out.detections.empty()) out.detections = dets;
-  if (settings_.collect_removal_details) out.dynamic_mask = mask;
-  out.keypoints = static_cast<int>(raw.size());
-  if (settings_.collect_removal_details) {
-    in_region.resize(raw.size(), 0);
-    for (std::size_t i = 0; i < raw.size(); ++i) {
-      out.raw_points.push_back(raw[i].pt);
-      out.removal.push_back(keep[i]        ? KeypointFate::Kept
-                            : in_region[i] ? KeypointFate::InRegion
-                                           : KeypointFate::Geometric);
-    }
-  }
-  auto frame = std::make_unique<Frame>(next_frame_id_++, timestamp, raw, desc, keep,
-                                       dyn.enabled ? prev_depth_ : depth.clone(), &sensor_);
-  frame->dynamic_mask = prev_mask_;  // empty without dynamic removal
+  FilteredFrame filtered = frame_filter_.filter(bgr, depth, regions, prior, out);
+  auto frame = std::make_unique<Frame>(next_frame_id_++, timestamp, filtered.keypoints, filtered.descriptors,
+                                       filtered.keep, filtered.depth, &sensor_);
+  frame->dynamic_mask = filtered.mask;  // empty without dynamic removal
   frame->mode = out.mode;
   frame->quality = out.quality.score;
-  frame->setLines(lines);
-  frame->colours = keypointColours(raw, keep, bgr);  // map points made from this frame take their colour here
+  frame->setLines(filtered.lines);
+  frame->colours = keypointColours(filtered.keypoints, filtered.keep, bgr);  // map points made here take this colour
   if (settings_.keyframe_image_step > 0 && bgr.channels() == 3) {  // read only within this track() call
     frame->colour_image = bgr;
     frame->keyframe_image_step = settings_.keyframe_image_step;
@@ -412,7 +279,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   t0 = std::chrono::steady_clock::now();
   // The map is not started on a frame whose points no geometric check has seen (the very first one): whatever
   // moves there that the detector missed would become map points and drag the next poses along with it.
-  const bool wait_for_check = dyn.enabled && dyn.epipolar && unchecked_frame &&
+  const bool wait_for_check = dyn.enabled && dyn.epipolar && !filtered.had_previous_frame &&
                               tracker_->state() == TrackingState::NotInitialized;
   Tracker::Result r;
   if (!wait_for_check) r = tracker_->track(std::move(frame));
@@ -442,55 +309,7 @@ TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double times
   return out;
 }
 
-System::LineCandidates System::lineCandidates(const cv::Mat& gray) const {
-  const auto t0 = std::chrono::steady_clock::now();
-  LineCandidates c;
-  c.lines = line_extractor_.extract(gray);
-  const DynamicSettings& dyn = settings_.dynamic;
-  if (dyn.enabled && dyn.epipolar && !prev_gray_.empty())
-    c.flow = trackToPreviousFrame(prev_gray_, gray, lineSamplePoints(c.lines));
-  c.ms = msSince(t0);
-  c.ready = true;
-  return c;
-}
-
-std::vector<LineFeature> System::extractStaticLines(LineCandidates candidates, const cv::Mat& depth, const cv::Mat& mask,
-                                                    const EpipolarResult& epipolar,
-                                                    const ReprojectionResult& reprojection, TrackOutput& out) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const DynamicSettings& dyn = settings_.dynamic;
-  std::vector<LineFeature>& all = candidates.lines;
-  std::vector<LineRemoval> removal(all.size(), LineRemoval::Kept);
-  if (dyn.enabled) {
-    for (std::size_t i = 0; i < all.size(); ++i)
-      if (samplesInMask(all[i], mask) >= settings_.line_epipolar.min_samples) removal[i] = LineRemoval::Region;
-    if (!candidates.flow.empty()) {
-      out.lines_removed_by_epipolar =
-          epipolarCheckLines(all, candidates.flow, epipolar, dyn, settings_.line_epipolar, removal);
-      out.lines_removed_by_epipolar += reprojectionCheckLines(all, candidates.flow, prev_depth_, camera_K_, camera_dist_,
-                                                              reprojection, dyn, settings_.line_epipolar, removal);
-    }
-  }
-  std::vector<LineFeature> kept;
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    out.lines_removed_by_regions += removal[i] == LineRemoval::Region;
-    if (settings_.collect_removal_details) {
-      out.line_segments.emplace_back(all[i].raw_samples[0], all[i].raw_samples[4]);
-      out.line_status.push_back(removal[i] == LineRemoval::Kept     ? LineFate::Kept
-                                : removal[i] == LineRemoval::Region ? LineFate::InRegion
-                                                                    : LineFate::Geometric);
-    }
-    if (removal[i] != LineRemoval::Kept) continue;
-    line_extractor_.attachDepth(all[i], depth);
-    out.lines_with_3d += all[i].has_3d;
-    kept.push_back(all[i]);
-  }
-  out.lines_extracted = static_cast<int>(all.size());
-  out.lines_ms = candidates.ms + msSince(t0);
-  return kept;
-}
-
-Trajectory System::cameraTrajectory() const {
+Trajectory SystemImpl::cameraTrajectory() const {
   std::lock_guard<std::mutex> map_lock(map_->updateMutex());  // no half-written BA result
   Trajectory t;
   for (const auto& r : tracker_->records()) {
@@ -501,7 +320,7 @@ Trajectory System::cameraTrajectory() const {
   return t;
 }
 
-std::vector<int> System::cameraTrajectoryMaps() const {
+std::vector<int> SystemImpl::cameraTrajectoryMaps() const {
   std::lock_guard<std::mutex> map_lock(map_->updateMutex());
   std::vector<int> maps;
   for (const auto& r : tracker_->records())
@@ -509,7 +328,7 @@ std::vector<int> System::cameraTrajectoryMaps() const {
   return maps;
 }
 
-Trajectory System::keyFrameTrajectory() const {
+Trajectory SystemImpl::keyFrameTrajectory() const {
   std::lock_guard<std::mutex> map_lock(map_->updateMutex());
   Trajectory t;
   for (const auto& kf : map_->keyFrames())
@@ -517,7 +336,7 @@ Trajectory System::keyFrameTrajectory() const {
   return t;
 }
 
-SystemStats System::stats() const {
+SystemStats SystemImpl::stats() const {
   SystemStats s;
   s.frames = tracker_->records().size() + frames_before_map_;
   for (const auto& r : tracker_->records()) {
@@ -538,5 +357,24 @@ SystemStats System::stats() const {
   s.maps = tracker_->state() == TrackingState::NotInitialized ? 0 : 1 + s.maps_started - int(s.loop.maps_merged);
   return s;
 }
+
+// The public class: each call forwards to the implementation.
+System::System(const SystemSettings& settings) : impl_(std::make_unique<SystemImpl>(settings)) {}
+System::~System() = default;
+TrackOutput System::track(const cv::Mat& bgr, const cv::Mat& depth, double timestamp, const FrameInput& input) {
+  return impl_->track(bgr, depth, timestamp, input);
+}
+void System::prefetchDetection(const cv::Mat& bgr, double timestamp) { impl_->prefetchDetection(bgr, timestamp); }
+void System::shutdown() { impl_->shutdown(); }
+Trajectory System::cameraTrajectory() const { return impl_->cameraTrajectory(); }
+std::vector<int> System::cameraTrajectoryMaps() const { return impl_->cameraTrajectoryMaps(); }
+Trajectory System::keyFrameTrajectory() const { return impl_->keyFrameTrajectory(); }
+SystemStats System::stats() const { return impl_->stats(); }
+MapSnapshot System::mapSnapshot() const { return impl_->mapSnapshot(); }
+const SystemSettings& System::settings() const { return impl_->settings(); }
+MapFileInfo System::saveMap(const std::filesystem::path& file) const { return impl_->saveMap(file); }
+const std::optional<MapFileInfo>& System::loadedMap() const { return impl_->loadedMap(); }
+MapFileHeader System::mapFileHeader() const { return impl_->mapFileHeader(); }
+const Map& systemMap(const System& system) { return system.impl_->map(); }
 
 }  // namespace ilslam

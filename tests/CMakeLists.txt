@@ -38,3 +38,9 @@ target_compile_definitions(ilslam_tests PRIVATE
   ILSLAM_CLI="$<TARGET_FILE:ilslam_cli>")
 add_dependencies(ilslam_tests ilslam_cli)
 gtest_discover_tests(ilslam_tests DISCOVERY_TIMEOUT 60)
+
+# The installed package as a user's project finds it (cmake --install, find_package(ilslam), build, run).
+add_test(NAME Install.ConsumerBuildsAgainstTheInstalledPackage
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
+          -DWORK_DIR=${CMAKE_BINARY_DIR}/install_test -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run_test.cmake)
+set_tests_properties(Install.ConsumerBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 600)

@@ -14,7 +14,7 @@
 #include "eval/bonn_groundtruth.hpp"
 #include "helpers/temp_dir.hpp"
 #include "ilslam/system.hpp"
-#include "io/camera.hpp"
+#include "ilslam/camera.hpp"
 #include "io/trajectory_io.hpp"
 #include "report/report_data.hpp"
 

@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "helpers/temp_dir.hpp"
-#include "io/camera.hpp"
+#include "ilslam/camera.hpp"
 #include "io/errors.hpp"
 
 using namespace ilslam;

@@ -15,6 +15,7 @@
 #include "loop/loop_closer.hpp"
 #include "optimize/bundle_adjustment.hpp"
 #include "sim/sequence.hpp"
+#include "track/tracker.hpp"
 
 using namespace ilslam;
 namespace fs = std::filesystem;

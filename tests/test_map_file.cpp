@@ -21,7 +21,7 @@
 #include "helpers/sensor.hpp"
 #include "helpers/sim_boxes.hpp"
 #include "helpers/temp_dir.hpp"
-#include "ilslam/system.hpp"
+#include "system_impl.hpp"
 #include "io/errors.hpp"
 #include "io/trajectory_io.hpp"
 #include "map/map_file.hpp"
@@ -179,7 +179,7 @@ struct TinyMap {
 TEST(MapFile, RoundTripOfARealMapIsExact) {
   ASSERT_TRUE(fs::is_regular_file(vocabularyFile())) << vocabularyFile();
   const auto& m = mapped();
-  const Map& live = m.system->map();
+  const Map& live = systemMap(*m.system);
   ASSERT_GT(live.keyFrameCount(), 3u);
   const SensorModel* sensor = live.keyFrames().front()->sensor;
   Map loaded;
@@ -473,7 +473,7 @@ TEST(MapFile, LocalisationOnlyTracksEveryFrameWithoutChangingTheMap) {
   EXPECT_EQ(st.map_points, m.saved.points);
   EXPECT_EQ(st.map_lines, m.saved.lines);
   EXPECT_EQ(st.mapping.keyframes_processed, 0u);
-  EXPECT_EQ(system.map().peekNextMapPointId(), m.system->map().peekNextMapPointId());
+  EXPECT_EQ(systemMap(system).peekNextMapPointId(), systemMap(*m.system).peekNextMapPointId());
   EXPECT_TRUE(system.keyFrameTrajectory().empty()) << "no keyframe of this run";
   EXPECT_LE(ate, m.ate + kLocalisationAteMargin);
 }
@@ -491,7 +491,7 @@ TEST(MapFile, LoadedMapGrowsWhenMappingGoesOn) {
     System first(mappingSettings());
     trackAll(first, m.sequence, 0, ds.size() / 2);
     saved = first.saveMap(file);
-    loaded_ids = first.map().peekNextKeyFrameId();
+    loaded_ids = systemMap(first).peekNextKeyFrameId();
   }
   SystemSettings s = mappingSettings();
   s.load_map = file;
@@ -506,7 +506,7 @@ TEST(MapFile, LoadedMapGrowsWhenMappingGoesOn) {
   const auto own = system.keyFrameTrajectory();
   EXPECT_FALSE(own.empty());
   std::size_t loaded_still = 0;
-  for (const auto& kf : system.map().allKeyFrames()) {
+  for (const auto& kf : systemMap(system).allKeyFrames()) {
     if (kf->id < loaded_ids) {
       ++loaded_still;
       continue;

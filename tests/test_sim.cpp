@@ -4,11 +4,12 @@
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/rgbd.hpp>
 #include <sstream>
 
 #include "eval/ate.hpp"
+#ifdef ILSLAM_HAVE_OPENCV_RGBD
 #include "eval/odometry_baseline.hpp"
+#endif
 #include "helpers/temp_dir.hpp"
 #include "io/text_table.hpp"
 #include "io/trajectory_io.hpp"
@@ -275,6 +276,9 @@ TEST(Sim, RgbdOdometryDriftsLittleOnStaticScenesAndMoreWithWalkers) {
   // OpenCV's frame-to-frame RGB-D odometry as a realism check of the data: the static room must be easy; people
   // walking close to the camera must disturb it. The walker that does is the photo billboard, which needs the
   // person photos of ../shared; the box figure alone barely moves the odometry.
+#ifndef ILSLAM_HAVE_OPENCV_RGBD
+  GTEST_SKIP() << "built without OpenCV contrib's rgbd module (the odometry baseline)";
+#else
   if (test::sharedDir().empty()) GTEST_SKIP() << "../shared not found (person photos for the billboard walker)";
   auto odometryAte = [](const std::string& preset, std::uint64_t seed) {
     test::TempDir dir;
@@ -290,4 +294,5 @@ TEST(Sim, RgbdOdometryDriftsLittleOnStaticScenesAndMoreWithWalkers) {
   std::printf("rgbd odometry ATE: static %.4f m, walking %.4f m\n", still, walking);
   EXPECT_LT(still, 0.015);
   EXPECT_GT(walking, 3.0 * still);
+#endif
 }

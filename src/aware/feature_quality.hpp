@@ -11,34 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "ilslam/types.hpp"
+
 namespace ilslam {
-
-enum class FeatureMode { Point, PointLine };
-const char* toString(FeatureMode m);
-
-// How line features are used: never (points only), always (every frame: the continuous multi-feature methods,
-// "O3L"), aware (IL-SLAM: only in frames whose score Q is below the threshold).
-enum class LineUse { Never, Always, Aware };
-const char* toString(LineUse u);
-LineUse parseLineUse(const std::string& s);  // throws std::invalid_argument naming the accepted values
-
-struct FeatureQualitySettings {
-  static constexpr int kCells = 3;  // G = 3 x 3
-  int sub_grid = 4;                 // sigma_i from a 4 x 4 sub-grid inside each cell
-  // Calibrated with `ilslam calibrate-aware` (docs/lines.md gives the command that produced these).
-  double c_base = 107.556;
-  double threshold = 1.4919;
-};
-
-struct FeatureQuality {
-  static constexpr int kG = FeatureQualitySettings::kCells * FeatureQualitySettings::kCells;
-  double score = 0;                 // Q with the settings' c_base
-  std::array<int, kG> counts{};     // c_i, row-major cells
-  std::array<double, kG> sigma{};   // sigma_i (0 for an empty cell)
-  double meanCount() const;
-  // Q of these counts and spreads with another c_base (calibration recomputes it).
-  double scoreWith(double c_base) const;
-};
 
 // Q of the keypoints at `points` in an image of `size`.
 FeatureQuality computeFeatureQuality(const std::vector<cv::Point2f>& points, cv::Size size,

@@ -1,4 +1,4 @@
-#include "core/pose.hpp"
+#include "ilslam/pose.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "dynamic/detection.hpp"
+#include "ilslam/detection.hpp"
 
 #include <algorithm>
 

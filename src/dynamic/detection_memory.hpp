@@ -6,7 +6,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "dynamic/detection.hpp"
+#include "ilslam/detection.hpp"
 #include "dynamic/dynamic_filter.hpp"
 
 namespace ilslam {

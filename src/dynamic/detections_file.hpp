@@ -5,7 +5,7 @@
 #include <map>
 #include <vector>
 
-#include "dynamic/detection.hpp"
+#include "ilslam/detection.hpp"
 
 namespace ilslam {
 

@@ -11,66 +11,10 @@
 #include <string>
 #include <vector>
 
-#include "dynamic/detection.hpp"
+#include "ilslam/detection.hpp"
+#include "ilslam/types.hpp"
 
 namespace ilslam {
-
-struct DynamicSettings {
-  bool enabled = true;
-  std::set<std::string> classes{"person"};  // COCO names treated as dynamic
-  float min_score = 0.25f;
-  bool use_masks = false;                    // instance masks instead of boxes, when the detections carry them
-  double box_margin_px = 0.0;                // grow boxes by this much (async detection uses older boxes)
-  // A box is a rectangle, the object is not: with depth, box pixels clearly behind the object (deeper than the
-  // median depth of the box's centre by more than box_depth_margin_m) are not part of the region, except within
-  // box_depth_edge_px of the object's silhouette (0: whole boxes, as the paper).
-  double box_depth_margin_m = 0.5;
-  int box_depth_edge_px = 10;
-  // A dynamic detection missed in later frames is kept this many frames, moved with the flow inside it and grown
-  // by hold_grow_px per frame (detection_memory.hpp); 0: only the current frame's detections count.
-  int hold_frames = 10;
-  double hold_grow_px = 3.0;
-  // When fewer keypoints than this survive the dynamic regions, features are extracted again with the regions
-  // excluded, so that the whole budget goes to the static part of the image (0: never).
-  int reextract_below = 500;
-  bool epipolar = true;
-  double epipolar_threshold_px = 1.0;        // DS-SLAM's threshold, as the paper
-  // ... raised to this many robust standard deviations of the static points' own distances (0: fixed, as the
-  // paper): blur and noise spread static points beyond 1 px on some cameras and scenes.
-  double epipolar_noise_factor = 3.0;
-  int min_flow_matches = 20;                 // fewer static matches: no epipolar check for the frame
-  double min_motion_px = 0.5;                // median flow below this: the camera barely moved
-  double still_flow_threshold_px = 2.0;      // ... then points moving more than this are dynamic
-  double homography_ratio = 0.9;             // H explains >= 90 % of F's inliers: rotation, plane, little parallax (0: F only)
-  double max_removed_share = 0.5;            // a model that flags more than this share is not trusted
-  // Step 2b, RGB-D only: keypoints lifted to 3D with the previous frame's depth, the camera motion between the
-  // frames by PnP RANSAC on them, and those reprojecting farther than the threshold removed. Unlike the epipolar
-  // distance it sees motion along the epipolar lines too (a person walking the way the camera moves).
-  bool reprojection = true;
-  double reprojection_threshold_px = 2.0;
-  // A keypoint on a depth edge (its 3 x 3 depths differ by more than 5 %) is removed only when neither the nearer
-  // nor the farther depth there explains its motion, and does not estimate the motion (false: nearer depth only).
-  bool depth_edge_both_sides = true;
-  // With a predicted motion (the last frame-to-frame motion of the camera): keypoints within prior_gate_px of it
-  // refine it; taken when at least prior_min_share of the keypoints agree, else RANSAC on all (gate 0: no prior).
-  double prior_gate_px = 8.0;
-  double prior_min_share = 0.3;
-  // Keypoints the reprojection check removed that lie together and move alike are one moving object the detector
-  // missed: their box becomes a dynamic region of class "moving" (this frame, then held like a detection), so that
-  // its slower parts and its lines go too. A group needs this many keypoints (0: no such regions).
-  int moving_region_min_points = 8;
-  // Keypoints the epipolar check removed join the groups too (their motion measured against the reprojection
-  // check's camera motion): a person crossing the epipolar lines loses its corners to the epipolar check.
-  bool moving_region_epipolar = true;
-  // Only keypoints whose flow is well conditioned in both directions (flowConditioning at least this; 0: all)
-  // are grouped: on an edge the flow slides along it, and a static edge then looks like a group moving alike.
-  double moving_region_min_conditioning = 0.2;
-  double moving_region_link_px = 60.0;  // keypoints closer than this, with similar motion, are linked
-  double moving_region_margin_px = 8.0;
-  // A held moving region is released when at most this share of its keypoints are off the camera's motion in a
-  // later frame (0: never released, held for hold_frames).
-  double region_release_share = 0.3;
-};
 
 // Class name of the regions found by the geometric checks (DynamicSettings::moving_region_min_points).
 inline const std::string kMovingClass = "moving";
@@ -95,9 +39,6 @@ cv::Mat dynamicRegionMask(const std::vector<Detection>& detections, cv::Size siz
 // rows from 15 % to 60 % of its height: the torso of a standing or sitting person, above a desk in front of them).
 // 0 when too little of it is measured.
 float objectDepth(const cv::Mat& depth, const cv::Rect& box);
-
-enum class EpipolarOutcome { Checked, NoPreviousFrame, TooFewMatches, NoMotion, Degenerate, Untrusted };
-const char* toString(EpipolarOutcome o);
 
 struct EpipolarResult {
   EpipolarOutcome outcome = EpipolarOutcome::NoPreviousFrame;

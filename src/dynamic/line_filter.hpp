@@ -15,6 +15,7 @@
 
 #include "dynamic/dynamic_filter.hpp"
 #include "feature/line_extractor.hpp"
+#include "ilslam/settings.hpp"
 
 namespace ilslam {
 
@@ -22,11 +23,6 @@ enum class LineRemoval : uint8_t { Kept = 0, Region = 1, Epipolar = 2 };  // Epi
 
 // Samples of the line inside the mask (CV_8U, non-zero = dynamic).
 int samplesInMask(const LineFeature& line, const cv::Mat& mask);
-
-struct LineEpipolarSettings {
-  int min_samples = 3;          // samples beyond the threshold that make a line dynamic
-  double max_line_angle_deg = 30.0;
-};
 
 // Step 2 for lines: `flow` follows the lines' samples (line-major, 5 per line) into the previous frame; `model`
 // is the points' epipolar result. Sets removal[i] = Epipolar for lines found dynamic (only where still Kept).

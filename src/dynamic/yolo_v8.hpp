@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "dynamic/detection.hpp"
+#include "ilslam/detection.hpp"
 
 namespace ilslam {
 

@@ -4,7 +4,7 @@
 // default, Sim(3) on request), error = distance of aligned estimate to ground truth per pair.
 #include <vector>
 
-#include "core/pose.hpp"
+#include "ilslam/pose.hpp"
 #include "eval/alignment.hpp"
 #include "eval/statistics.hpp"
 

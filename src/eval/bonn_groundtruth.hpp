@@ -13,7 +13,7 @@
 #include <Eigen/Geometry>
 #include <array>
 
-#include "core/pose.hpp"
+#include "ilslam/pose.hpp"
 
 namespace ilslam {
 

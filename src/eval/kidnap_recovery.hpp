@@ -5,7 +5,7 @@
 #include <optional>
 #include <vector>
 
-#include "core/pose.hpp"
+#include "ilslam/pose.hpp"
 
 namespace ilslam {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "core/pose.hpp"
+#include "ilslam/pose.hpp"
 #include "eval/statistics.hpp"
 
 namespace ilslam {

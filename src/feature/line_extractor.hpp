@@ -7,26 +7,10 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "io/camera.hpp"
+#include "ilslam/camera.hpp"
+#include "ilslam/settings.hpp"
 
 namespace ilslam {
-
-struct LineSettings {
-  double min_length_px = 40.0;     // shorter segments are dropped (full-resolution pixels)
-  bool half_resolution = true;     // LSD on a half-size image (4-5x faster; see docs/lines.md)
-  int max_lines = 120;             // longest first
-  // 3D fit: a sample is an inlier within this relative distance of the line (times its depth).
-  double fit_tolerance = 0.03;
-  // Descriptor distance: weighted normalised differences of length, angle and response.
-  double weight_length = 0.3, weight_angle = 0.4, weight_response = 0.3;
-  double max_angle_diff_deg = 20.0;  // the angle term is normalised by this; beyond it no match
-  double match_threshold = 0.45;
-  double ratio = 0.85;               // best / second best
-  double window_px = 15.0;           // search window around the predicted line
-  // A keyframe is made for lines (too few map lines tracked, many new ones) only once Point-Line mode has lasted
-  // this many frames: a short dip of the score below the threshold then leaves no extra keyframe behind.
-  int keyframe_after_frames = 6;
-};
 
 struct LineFeature {
   static constexpr int kSamples = 5;

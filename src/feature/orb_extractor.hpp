@@ -6,15 +6,9 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-namespace ilslam {
+#include "ilslam/settings.hpp"
 
-struct OrbSettings {
-  int features = 1000;
-  double scale_factor = 1.2;
-  int levels = 8;
-  int fast_threshold = 20;
-  int fast_min_threshold = 7;
-};
+namespace ilslam {
 
 class OrbExtractor {
  public:

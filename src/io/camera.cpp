@@ -1,4 +1,4 @@
-#include "io/camera.hpp"
+#include "ilslam/camera.hpp"
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>

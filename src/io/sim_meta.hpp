@@ -6,7 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "io/camera.hpp"
+#include "ilslam/camera.hpp"
 
 namespace ilslam {
 

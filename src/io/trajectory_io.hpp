@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <string>
 
-#include "core/pose.hpp"
+#include "ilslam/pose.hpp"
 #include "io/errors.hpp"
 
 namespace ilslam {

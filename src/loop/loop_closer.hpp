@@ -19,38 +19,9 @@
 #include "map/map.hpp"
 #include "mapping/local_mapper.hpp"
 #include "optimize/line_residual.hpp"
+#include "ilslam/types.hpp"
 
 namespace ilslam {
-
-struct LoopSettings {
-  bool enabled = true;              // needs a vocabulary; measured in docs/slam.md "Loop closing"
-  int min_keyframes = 10;           // no loop before the map has this many keyframes, nor within this many of the last
-  int consistency = 3;              // consecutive keyframes whose candidate groups must be covisibility-consistent
-  double max_dynamic_fraction = 0.4;  // keyframes more dynamic than this (KeyFrame::dynamic_fraction) make no loops
-  int min_bow_matches = 20;         // bag-of-words matches between the two keyframes before RANSAC
-  int ransac_iterations = 300;
-  double ransac_threshold = 0.01;   // 3D inlier distance per metre of depth (0.01: 1 cm at 1 m, 3 cm at 3 m)
-  int min_inliers = 20;             // RANSAC inliers
-  int min_projection_matches = 40;  // matches after guided matching by projection (ORB-SLAM's 40)
-  bool global_ba = true;            // global BA (points only) after the pose graph
-  // Map lines as global BA parameters too. Not the paper's method (lines never take part in global BA): the baseline
-  // that measures what leaving them out saves (docs/slam.md). Uses line_optimisation, which System copies from lines.*.
-  bool global_ba_lines = false;
-  LineOptimisation line_optimisation;
-  int essential_min_weight = 100;   // covisibility edges of the essential graph
-  int pose_graph_iterations = 20;
-};
-
-struct LoopStats {
-  std::size_t candidates = 0;       // consistent candidates that went to geometric verification
-  std::size_t rejected = 0;         // of them, rejected by it
-  std::size_t loops_closed = 0;
-  std::size_t maps_merged = 0;      // verified matches between two maps of the atlas: the newer one merged
-  std::vector<std::pair<double, double>> merges;  // (current keyframe's stamp, matched keyframe's stamp) of each merge
-  std::size_t global_ba_runs = 0, global_ba_aborted = 0;
-  double global_ba_ms = 0;          // total wall time of the finished global BAs (optimisation and merge)
-  std::vector<std::pair<double, double>> loops;  // (current keyframe's stamp, loop keyframe's stamp) of each loop
-};
 
 // A rigid transform T (X_a ~ T X_b) from 3D-3D matches by RANSAC over 3-point Umeyama fits, then refitted on the
 // inliers; inlier when |X_a - T X_b| < threshold * max(z_a, 0.5) (z_a: depth of X_a, the points in a's camera

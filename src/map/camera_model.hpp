@@ -6,7 +6,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "io/camera.hpp"
+#include "ilslam/camera.hpp"
 
 namespace ilslam {
 

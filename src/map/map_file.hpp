@@ -17,30 +17,11 @@
 
 #include "loop/bow_vector.hpp"
 #include "map/map.hpp"
+#include "ilslam/types.hpp"
 
 namespace ilslam {
 
 constexpr std::uint32_t kMapFileVersion = 1;
-
-// What a map depends on; written into the header, compared on load.
-struct MapFileHeader {
-  int width = 0, height = 0;
-  double fx = 0, fy = 0, cx = 0, cy = 0;
-  std::array<double, 5> distortion{0, 0, 0, 0, 0};
-  double bf = 0;
-  int orb_levels = 0;
-  double orb_scale_factor = 0;
-  std::uint64_t vocabulary_words = 0;        // 0: made without a vocabulary (keyframes have no bag of words)
-  std::uint64_t vocabulary_fingerprint = 0;  // vocabularyFingerprint() of it
-};
-
-struct MapFileInfo {
-  std::filesystem::path file;
-  std::uint64_t bytes = 0;
-  std::size_t keyframes = 0, keyframes_culled = 0, points = 0, lines = 0;  // keyframes: active ones
-  double ms = 0;  // the whole save or load (System's: with the keyframe database)
-  MapFileHeader header;
-};
 
 // Writes `map` (its state now: call it while nothing changes the map, e.g. after the system's shutdown) to `file`
 // through FILE.tmp and a rename. Throws std::runtime_error naming the file when it cannot be written.

@@ -14,23 +14,9 @@
 #include "feature/line_extractor.hpp"
 #include "map/map.hpp"
 #include "optimize/line_residual.hpp"
+#include "ilslam/types.hpp"
 
 namespace ilslam {
-
-struct MappingSettings {
-  std::size_t triangulation_neighbours = 10;
-  std::size_t ba_window = 20;
-  double redundancy = 0.9;  // a keyframe whose points are 90 % seen by 3 other keyframes is culled
-  LineSettings lines;       // matching of map lines into new keyframes
-  LineOptimisation line_optimisation;
-};
-
-struct MappingStats {
-  std::size_t keyframes_processed = 0, points_created = 0, points_culled = 0, points_fused = 0;
-  std::size_t keyframes_culled = 0, ba_runs = 0, ba_aborted = 0;
-  std::size_t points_culled_dynamic = 0;  // points tracking saw on moving objects (MapPoint::onMovingObject)
-  std::size_t lines_created = 0, lines_culled = 0, line_matches_added = 0;
-};
 
 class KeyFrameDatabase;
 

@@ -9,21 +9,13 @@
 #include <string>
 
 #include "optimize/reprojection_residual.hpp"
+#include "ilslam/settings.hpp"
 
 namespace ilslam {
 
-enum class LineResidualKind { Endpoints, InfiniteLine };
-const char* toString(LineResidualKind k);
-LineResidualKind parseLineResidualKind(const std::string& s);  // "endpoints" | "line"
 inline int lineResidualDims(LineResidualKind k) { return k == LineResidualKind::Endpoints ? 4 : 2; }
 // Chi-square gate at 95 %: 2 dof 5.991, 4 dof 9.488.
 inline double lineChi2Gate(LineResidualKind k) { return k == LineResidualKind::Endpoints ? 9.488 : 5.991; }
-
-// How lines enter the optimisations.
-struct LineOptimisation {
-  LineResidualKind kind = LineResidualKind::InfiniteLine;
-  double sigma_px = 2.0;  // image noise of an LSD line in full-resolution pixels (LSD runs at half resolution)
-};
 
 struct LineObservation {
   Eigen::Vector2d s, e;

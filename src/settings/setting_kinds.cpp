@@ -6,7 +6,7 @@
 #include <cctype>
 #include <charconv>
 
-#include "dynamic/detection.hpp"
+#include "ilslam/detection.hpp"
 
 namespace ilslam::settings {
 namespace {

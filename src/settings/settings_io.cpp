@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <map>
 
-#include "io/camera.hpp"
+#include "ilslam/camera.hpp"
 #include "settings/orbslam_settings.hpp"
 #include "settings/setting_kinds.hpp"
 

@@ -3,6 +3,7 @@
 // checked against the table generated from these lines.
 #include <fmt/format.h>
 
+#include "feature/line_extractor.hpp"
 #include "settings/setting_kinds.hpp"
 
 namespace ilslam::settings {

@@ -7,7 +7,7 @@
 #include <memory>
 #include <string>
 
-#include "core/pose.hpp"
+#include "ilslam/pose.hpp"
 
 namespace ilslam::sim {
 

@@ -5,7 +5,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "io/camera.hpp"
+#include "ilslam/camera.hpp"
 #include "sim/scene.hpp"
 
 namespace ilslam::sim {

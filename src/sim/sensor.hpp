@@ -6,7 +6,7 @@
 #include <vector>
 #include <opencv2/core.hpp>
 
-#include "io/camera.hpp"
+#include "ilslam/camera.hpp"
 
 namespace ilslam::sim {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "io/camera.hpp"
+#include "ilslam/camera.hpp"
 #include "sim/actors.hpp"
 #include "sim/camera_motion.hpp"
 #include "sim/sensor.hpp"

@@ -10,45 +10,12 @@
 #include "map/map.hpp"
 #include "mapping/local_mapper.hpp"
 #include "optimize/line_residual.hpp"
+#include "ilslam/types.hpp"
 
 namespace ilslam {
 
 class Vocabulary;
 class KeyFrameDatabase;
-
-// Weak: the frame has a pose, but from few inliers or the motion model alone (recently lost, as ORB-SLAM3 says).
-enum class TrackingState { NotInitialized, Ok, Weak, Lost };
-const char* toString(TrackingState s);
-
-struct TrackingSettings {
-  int min_init_keypoints = 500;      // keypoints needed to start the map
-  int min_init_depth_keypoints = 150;
-  int max_frames_between_keyframes = 30;
-  int min_local_map_inliers = 30;    // tracking succeeds with at least this many inliers (50 after relocalising)
-  // Below that, shortly after good tracking, tracking is weak: the frame keeps its own pose with at least
-  // weak_min_inliers inliers, else the motion model's, for at most weak_max_frames frames (1 s at 30 Hz) in a row.
-  int weak_min_inliers = 12;
-  int weak_max_frames = 30;
-  // A frame this much later than the last tracked one (dropped frames, a covered camera, a kidnap) may show the camera
-  // anywhere: no motion model, and relocalisation goes first, as in weak tracking. 0: never (the default, chosen on
-  // the kidnap trials: 0.5 s fixed one trial and broke two, docs/slam.md "Kidnapped camera").
-  double relocalise_after_gap_s = 0.0;
-  double local_map_radius = 3.0;     // search radius factor for local map points (ORB-SLAM uses 3 for RGB-D)
-  std::size_t relocalisation_candidates = 40;
-  int close_points_created = 100;    // at least this many depth points per new keyframe
-  // Threaded mode: tracking waits after a new keyframe while more than this many wait for local mapping, so that
-  // accuracy does not depend on the machine's speed (a slow machine would otherwise skip keyframes and BA).
-  std::size_t max_queued_keyframes = 1;
-  // Lost (weak tracking ran out and relocalisation failed): start a new map of the atlas from the current frame, at
-  // the last known pose, and keep tracking; loop closing merges it into an older map when it recognises a place.
-  bool new_map_on_loss = true;
-  // ... and at once, without waiting for weak tracking to run out, after this many frames in a row that could start a
-  // map yet neither track nor relocalise (0: only when lost)
-  int new_map_after_unmapped_frames = 5;
-  // Localisation only (a loaded map, System's load_map): tracking never makes keyframes, map points or new maps, and
-  // asks local mapping for nothing; lost frames relocalise in the map.
-  bool localization_only = false;
-};
 
 struct TrackedFrameRecord {
   double timestamp = 0;

@@ -11,6 +11,11 @@ add_executable(ilslam_cli
   cmd_run.cpp
   cmd_odometry.cpp
   run_pipeline.cpp
+  run_settings.cpp
+  run_inputs.cpp
+  run_frames.cpp
+  run_metrics.cpp
+  run_results.cpp
   frame_picture.cpp
   cmd_calibrate.cpp
   cmd_detect.cpp

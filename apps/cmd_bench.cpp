@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
+#include <set>
 
 #include "bench/bench_runner.hpp"
 #include "bench/bench_tables.hpp"
@@ -13,6 +15,7 @@
 #include "commands.hpp"
 #include "interrupt.hpp"
 #include "io/atomic_file.hpp"
+#include "run_settings.hpp"
 #include "shared_paths.hpp"
 
 namespace ilslam::cli {
@@ -43,6 +46,51 @@ std::vector<std::string> splitList(const std::string& s) {
     start = end + 1;
   }
   return v;
+}
+
+// The `ilslam run` options of a cell that decide its detector ("--name value" or "--name=value").
+RunOptions detectorOptions(const std::vector<std::string>& args) {
+  RunOptions o;
+  for (std::size_t k = 0; k < args.size(); ++k) {
+    std::string name = args[k];
+    std::optional<std::string> value;
+    if (const auto eq = name.find('='); name.starts_with("--") && eq != std::string::npos)
+      value = name.substr(eq + 1), name.resize(eq);
+    auto take = [&] { return value ? *value : k + 1 < args.size() ? args[++k] : std::string(); };
+    if (name == "--dataset") o.dataset = take();
+    else if (name == "--settings") o.settings = take();
+    else if (name == "--preset") o.preset = take();
+    else if (name == "--detections") o.detections = take();
+    else if (name == "--model") o.model = take();
+    else if (name == "--no-dynamic") o.no_dynamic = true;
+    else if (name == "--segmentation") o.segmentation = true;
+  }
+  return o;
+}
+
+// A method that removes dynamic points with the detector goes on without it when no model is given and the shared
+// one is not found (`ilslam run` only warns): its tables would compare it as if it had the detector. Refused here,
+// before anything is rendered or run.
+void requireDetectorModels(const bench::Suite& suite, const fs::path& data_dir) {
+  std::set<std::vector<std::string>> checked;
+  for (const auto& seq : suite.sequences)
+    for (const auto& method : suite.methods) {
+      const fs::path folder = seq.path.empty() ? data_dir / seq.renderedName() : seq.path;
+      const RunOptions o = detectorOptions(bench::cellArguments(suite, folder, method, {}, seq.run_args));
+      const std::vector<std::string> key = {o.settings, o.preset, o.detections, o.model, o.no_dynamic ? "1" : "0",
+                                            o.segmentation ? "1" : "0"};
+      if (!checked.insert(key).second) continue;
+      std::error_code ec;
+      // A settings file that is not there yet (in a sequence still to be rendered) is left to its cells.
+      const bool load = !o.settings.empty() && fs::is_regular_file(o.settings, ec);
+      const RunSetup setup = applyRunOptions(load ? SystemSettings::load(o.settings) : SystemSettings(), o);
+      if (setup.settings.dynamic.enabled && !setup.model_not_found.empty())
+        throw std::runtime_error(fmt::format(
+            "method '{}' removes dynamic points with the detector, but it gives no model and {} is not there: put "
+            "the model there, set ILSLAM_SHARED_DIR to a folder whose models/ has it, or give the method --model "
+            "FILE (or --detections FILE, or --no-dynamic to run it without dynamic removal)",
+            method.name, setup.model_not_found.string()));
+    }
 }
 
 }  // namespace
@@ -127,6 +175,7 @@ void addBenchCommand(CLI::App& app) {
     bench::BenchOptions o;
     o.program = thisProgram();
     o.data_dir = a->data.empty() ? defaultDataDir() : fs::path(a->data);
+    requireDetectorModels(suite, o.data_dir);
     o.out_dir = a->out.empty() ? fs::path("bench-results") / bench::folderName(suite.name) : fs::path(a->out);
     o.shared_dir = defaultSharedDir();
     o.jobs = a->jobs;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <set>
 
 #include "bench/bench_runner.hpp"
@@ -282,4 +283,26 @@ TEST(BenchRun, CellsRunAsProcessesAndOnlyMissingOrChangedOnesRunAgain) {
   r = runSuite(s, o);
   EXPECT_EQ(r.ran, 1u);
   EXPECT_EQ(r.cells[0].stats.value("frames", 0), 5);
+}
+
+TEST(BenchRun, AMethodWithTheDetectorButNoModelStopsTheBenchBeforeAnyCellRuns) {
+  const auto& seq = test::renderedSequence("sitting_xyz", 0.4);
+  test::TempDir shared, out;  // a shared folder without models/
+  const std::string bench = "ILSLAM_SHARED_DIR=" + shared.path().string() + " " + ILSLAM_CLI + " bench --dataset " +
+                            seq.string() + " --max-frames 3 --out " + out.path().string() + " --methods ";
+  std::string log;
+  EXPECT_EQ(test::runCommand(bench + "orbslam3,aware", log, true), 1) << log;
+  EXPECT_NE(log.find("error: "), std::string::npos) << log;
+  EXPECT_NE(log.find("'aware'"), std::string::npos) << log;
+  EXPECT_NE(log.find((shared.path() / "models" / "yolov8n_deq_fp32_320.onnx").string()), std::string::npos) << log;
+  EXPECT_NE(log.find("--model"), std::string::npos) << log;
+  EXPECT_FALSE(std::filesystem::exists(out.path() / "cells")) << "a cell ran:\n" << log;
+  // Without dynamic removal, or with the detections from a file, no model is needed.
+  ASSERT_EQ(test::runCommand(bench + "orbslam3,oracle", log, true), 0) << log;
+  std::map<std::string, std::string> detector;  // method: stats.json dynamic.detector
+  for (const auto& e : std::filesystem::recursive_directory_iterator(out.path() / "cells"))
+    if (e.path().filename() == "stats.json")
+      detector[e.path().parent_path().parent_path().filename().string()] =
+          nlohmann::json::parse(test::readFile(e.path()))["dynamic"].value("detector", "");
+  EXPECT_EQ(detector, (std::map<std::string, std::string>{{"oracle", "file"}, {"orbslam3", "none"}}));
 }

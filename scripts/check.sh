@@ -5,18 +5,22 @@
 #   2. build-tsan (clang, ThreadSanitizer): `run` with the mapping thread and --async-detection (the threaded
 #      pipeline); any report not suppressed in scripts/sanitizers/tsan.supp (third-party libraries only) fails.
 # --quick: the bad-input, stress, interruption and I/O tests instead of all tests, 5 s per fuzz target, a shorter
-# end-to-end sequence. Figures and the reasons for each suppression: docs/reliability.md.
+# end-to-end sequence. --ci: what fits CI's budget after the tests: the file-parser fuzzers built from their own
+# sources (fuzz/build_quick.sh, a few minutes) and run ILSLAM_FUZZ_SECONDS (10) each; no full sanitizer build.
+# Figures and the reasons for each suppression: docs/reliability.md.
 # Environment: ILSLAM_JOBS (2), ILSLAM_FUZZ_SECONDS, CC/CXX (clang-14), ILSLAM_CHECK_SKIP="tsan fuzz ..." to skip
 # steps (asan-build asan-tests asan-e2e fuzz tsan).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 QUICK=0
+CI=0
 for arg in "$@"; do
   case "$arg" in
     --quick) QUICK=1 ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
-    *) echo "error: unknown argument '$arg' (expected --quick)" >&2; exit 1 ;;
+    --ci) CI=1 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    *) echo "error: unknown argument '$arg' (expected --quick or --ci)" >&2; exit 1 ;;
   esac
 done
 JOBS=${ILSLAM_JOBS:-2}
@@ -101,6 +105,24 @@ tsan_run() {
       grep -A30 -m3 '^WARNING: ThreadSanitizer' "$log" >&2; echo "ThreadSanitizer reports: $log" >&2; return 1; }
   echo "  ThreadSanitizer: no reports (suppressed third-party: $(grep -c 'Suppression' "$log" || echo 0))"
 }
+
+if [ $CI = 1 ]; then
+  # The parsers' fuzzers only (fuzz_settings needs the whole instrumented library): build-fuzz/bin.
+  step fuzz-build bash fuzz/build_quick.sh
+  ILSLAM_FUZZ_SECONDS=${ILSLAM_FUZZ_SECONDS:-10}
+  for t in tum_list associations trajectory detections meta_json map_file; do
+    corpus="build-fuzz/corpus/$t"; mkdir -p "$corpus" build-fuzz/crashes
+    log="build-fuzz/fuzz_$t.log"
+    if ! build-fuzz/bin/fuzz_$t "$corpus" "fuzz/seeds/$t" -max_total_time="$ILSLAM_FUZZ_SECONDS" -max_len=4096 \
+        -rss_limit_mb=2048 -timeout=10 -artifact_prefix=build-fuzz/crashes/ -print_final_stats=1 >"$log" 2>&1; then
+      echo "fuzz_$t found a problem: see $log and build-fuzz/crashes/" >&2; tail -30 "$log" >&2; exit 1
+    fi
+    printf '  fuzz_%-13s %9s inputs in %s s\n' "$t" \
+      "$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$')" "$ILSLAM_FUZZ_SECONDS"
+  done
+  echo "== check.sh --ci passed in $(( $(date +%s) - START )) s"
+  exit 0
+fi
 
 mkdir -p "$WORK"
 skip asan-build || step asan-build configure_asan

@@ -16,6 +16,8 @@ APT_PACKAGES=(
   # Photo textures of the harder sim presets (docs/sim.md): OpenCV's sample photos (Apache-2.0 / BSD-3-Clause)
   # and Ubuntu Touch wallpapers (CC-BY / CC-BY-SA / CC0). Without them `ilslam sim` uses procedural textures.
   opencv-doc lomiri-wallpapers-16.04
+  # scripts/lint.sh (format, clang-tidy) and scripts/check.sh (sanitizers, libFuzzer)
+  clang-14 clang-format-14 clang-tidy-14 libclang-rt-14-dev
 )
 # npm only fetches ONNX Runtime; a machine may already have it from another source (e.g. a nodejs build that
 # bundles npm), in which case Debian's npm package would conflict.

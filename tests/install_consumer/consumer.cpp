@@ -8,6 +8,7 @@
 int main() {
   ilslam::SystemSettings settings;  // fr3 camera, 640 x 480, no detector, no vocabulary
   settings.deterministic = true;
+  settings.dynamic.enabled = false;  // nothing moves (with removal the map would wait for a second, checked frame)
   const ilslam::PinholeCamera& cam = settings.camera;
   // A wall of 3 x 3 pixel noise blocks, wider than the image, seen at 2 m; the camera moves 1 cm right per frame.
   // (Made with OpenCV's core module alone: the package promises no more.)

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "io/binary_io.hpp"
 #include "io/errors.hpp"
 #include "map/keypoint_colours.hpp"
 

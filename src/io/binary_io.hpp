@@ -2,7 +2,7 @@
 // Little-endian binary fields, written byte by byte (the same data gives the same bytes on every machine) and read
 // back through a bounds-checked reader: every read is checked against the bytes left, every count against what they
 // can hold (so no count in a file can make a reader allocate more than the file's size), and every failure is an
-// InputError naming the file and the byte offset. Used by the map file (src/map/map_file).
+// InputError naming the file and the byte offset. Used by the map file (src/map/map_file) and the vocabulary.
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -19,6 +20,27 @@
 #include "io/errors.hpp"
 
 namespace ilslam {
+
+// FNV-1a (64 bit): the checksum of the map and vocabulary files; also fingerprints vocabularies.
+inline std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h = 0xcbf29ce484222325ull) {
+  const auto* b = static_cast<const std::uint8_t*>(data);
+  for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 0x100000001b3ull;
+  return h;
+}
+
+// The whole file; `noun` names what it should be in the errors ("map file": "cannot open the map file").
+inline std::vector<std::uint8_t> readFileBytes(const std::filesystem::path& file, const std::string& noun) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw InputError(file, 0, "is a folder, expected a " + noun);
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
+  if (!in) throw InputError(file, 0, "cannot open the " + noun);
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw InputError(file, 0, "cannot read the " + noun);
+  std::vector<std::uint8_t> b(static_cast<std::size_t>(size));
+  in.seekg(0);
+  if (size > 0 && !in.read(reinterpret_cast<char*>(b.data()), size)) throw InputError(file, 0, "cannot read the " + noun);
+  return b;
+}
 
 class BinaryWriter {
  public:

@@ -49,7 +49,8 @@ class Vocabulary {
   static Vocabulary train(const std::vector<cv::Mat>& descriptors_per_image, const VocabularyTrainingSettings& s);
 
   // Binary file (format in docs/vocabulary.md). load() throws InputError ("FILE: what") for a missing, truncated,
-  // corrupt or wrong-version file; save() throws InputError when the file cannot be written.
+  // corrupt or wrong-version file; save() writes through FILE.tmp and a rename, and throws std::runtime_error naming
+  // the file when it cannot be written.
   static Vocabulary load(const std::filesystem::path& file);
   void save(const std::filesystem::path& file) const;
 

@@ -6,6 +6,8 @@
 #include <fstream>
 #include <string>
 
+#include "io/atomic_file.hpp"
+#include "io/binary_io.hpp"
 #include "io/errors.hpp"
 #include "loop/vocabulary.hpp"
 
@@ -17,68 +19,10 @@ constexpr std::uint32_t kVersion = 1;
 constexpr std::size_t kHeaderBytes = 8 + 4 * 4 + 8 * 2 + 4 * 2;
 constexpr std::size_t kNodeBytes = 4 + 32, kWeightBytes = 8, kChecksumBytes = 8;
 
-std::uint64_t fnv1a(const std::uint8_t* data, std::size_t n) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ data[i]) * 0x100000001b3ull;
-  return h;
-}
-
-class Writer {
- public:
-  void bytes(const void* p, std::size_t n) {
-    const auto* b = static_cast<const std::uint8_t*>(p);
-    out.insert(out.end(), b, b + n);
-  }
-  void u32(std::uint32_t v) {
-    for (int k = 0; k < 4; ++k) out.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
-  }
-  void u64(std::uint64_t v) {
-    for (int k = 0; k < 8; ++k) out.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
-  }
-  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
-  std::vector<std::uint8_t> out;
-};
-
-// Reads fields from a buffer whose size has been checked against the header's counts.
-class Reader {
- public:
-  explicit Reader(const std::vector<std::uint8_t>& b) : b_(b) {}
-  std::uint32_t u32() {
-    std::uint32_t v = 0;
-    for (int k = 0; k < 4; ++k) v |= static_cast<std::uint32_t>(b_[pos_++]) << (8 * k);
-    return v;
-  }
-  std::uint64_t u64() {
-    std::uint64_t v = 0;
-    for (int k = 0; k < 8; ++k) v |= static_cast<std::uint64_t>(b_[pos_++]) << (8 * k);
-    return v;
-  }
-  double f64() { return std::bit_cast<double>(u64()); }
-  void bytes(void* p, std::size_t n) {
-    std::memcpy(p, b_.data() + pos_, n);
-    pos_ += n;
-  }
-
- private:
-  const std::vector<std::uint8_t>& b_;
-  std::size_t pos_ = 0;
-};
-
-std::vector<std::uint8_t> readAll(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) throw InputError(file, 0, "cannot open the vocabulary file");
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw InputError(file, 0, "cannot read the vocabulary file");
-  std::vector<std::uint8_t> b(static_cast<std::size_t>(size));
-  in.seekg(0);
-  if (!in.read(reinterpret_cast<char*>(b.data()), size)) throw InputError(file, 0, "cannot read the vocabulary file");
-  return b;
-}
-
 }  // namespace
 
 void Vocabulary::save(const std::filesystem::path& file) const {
-  Writer w;
+  BinaryWriter w;
   w.bytes(kMagic, sizeof kMagic);
   w.u32(kVersion);
   w.u32(static_cast<std::uint32_t>(branching_));
@@ -93,21 +37,18 @@ void Vocabulary::save(const std::filesystem::path& file) const {
     w.bytes(centres_[i].data(), 32);
   }
   for (double weight : word_weights_) w.f64(weight);
-  w.u64(fnv1a(w.out.data(), w.out.size()));
-  std::ofstream out(file, std::ios::binary | std::ios::trunc);
-  out.write(reinterpret_cast<const char*>(w.out.data()), static_cast<std::streamsize>(w.out.size()));
-  out.close();
-  if (!out) throw InputError(file, 0, "cannot write the vocabulary file");
+  w.u64(fnv1a64(w.out.data(), w.out.size()));
+  writeFileAtomically(file, w.out);
 }
 
 Vocabulary Vocabulary::load(const std::filesystem::path& file) {
-  const std::vector<std::uint8_t> b = readAll(file);
+  const std::vector<std::uint8_t> b = readFileBytes(file, "vocabulary file");
   if (b.size() < sizeof kMagic || std::memcmp(b.data(), kMagic, sizeof kMagic) != 0)
     throw InputError(file, 0,
                      "not an ilslam vocabulary (wrong magic bytes; ORB-SLAM's ORBvoc.txt does not fit our descriptors, "
                      "see docs/vocabulary.md)");
   if (b.size() < kHeaderBytes) throw InputError(file, 0, "truncated: the header is incomplete");
-  Reader r(b);
+  BoundedReader r(file, b, b.size());
   char magic[8];
   r.bytes(magic, 8);
   const std::uint32_t version = r.u32();
@@ -131,7 +72,7 @@ Vocabulary Vocabulary::load(const std::filesystem::path& file) {
     throw InputError(file, 0, std::to_string(b.size() - expected) + " unexpected bytes after the data");
   std::uint64_t stored = 0;
   for (int i = 0; i < 8; ++i) stored |= static_cast<std::uint64_t>(b[expected - 8 + i]) << (8 * i);
-  if (stored != fnv1a(b.data(), expected - kChecksumBytes))
+  if (stored != fnv1a64(b.data(), expected - kChecksumBytes))
     throw InputError(file, 0, "checksum mismatch: the file is corrupt");
   v.branching_ = static_cast<int>(k);
   v.levels_ = static_cast<int>(levels);

@@ -40,19 +40,6 @@ constexpr std::size_t kPointMinBytes = 3 * 8 + 3 * 8 + 3 + 3 * 4 + 4;
 constexpr std::size_t kMapLineMinBytes = 2 * 8 + 6 * 8 + 4 + 2 * 4 + 4;
 constexpr std::size_t kObservationBytes = 8 + 4;
 
-std::vector<std::uint8_t> readAll(const fs::path& file) {
-  std::error_code ec;
-  if (fs::is_directory(file, ec)) throw InputError(file, 0, "is a folder, expected a map file");
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) throw InputError(file, 0, "cannot open the map file");
-  const std::streamoff size = in.tellg();
-  if (size < 0) throw InputError(file, 0, "cannot read the map file");
-  std::vector<std::uint8_t> b(static_cast<std::size_t>(size));
-  in.seekg(0);
-  if (size > 0 && !in.read(reinterpret_cast<char*>(b.data()), size)) throw InputError(file, 0, "cannot read the map file");
-  return b;
-}
-
 std::uint64_t storedU64(const std::vector<std::uint8_t>& b, std::size_t at) {
   std::uint64_t v = 0;
   for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(b[at + i]) << (8 * i);
@@ -495,7 +482,7 @@ MapFileInfo loadMapFile(const fs::path& file, Map& map, const SensorModel* senso
   if (!map.allKeyFrames().empty() || map.mapPointCount() > 0 || map.mapLineCount() > 0)
     throw std::logic_error("loadMapFile: the map is not empty");
   if (!sensor) throw std::logic_error("loadMapFile: no sensor");
-  const std::vector<std::uint8_t> b = readAll(file);
+  const std::vector<std::uint8_t> b = readFileBytes(file, "map file");
   if (b.size() < sizeof kMagic || std::memcmp(b.data(), kMagic, sizeof kMagic) != 0)
     throw InputError(file, 0, "not an ilslam map file (expected the bytes \"ILSLAMMAP\" at its start)");
   if (b.size() < kSizeOffset)
@@ -615,12 +602,6 @@ void resealMapFileBytes(std::vector<std::uint8_t>& b) {
   for (int k = 0; k < 8; ++k) b[kSizeOffset + k] = static_cast<std::uint8_t>(size >> (8 * k));
   const std::uint64_t h = fnv1a64(b.data(), b.size() - kChecksumBytes);
   for (int k = 0; k < 8; ++k) b[b.size() - kChecksumBytes + k] = static_cast<std::uint8_t>(h >> (8 * k));
-}
-
-std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t h) {
-  const auto* b = static_cast<const std::uint8_t*>(data);
-  for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 0x100000001b3ull;
-  return h;
 }
 
 }  // namespace ilslam

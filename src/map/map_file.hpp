@@ -45,7 +45,4 @@ MapFileInfo loadMapFile(const std::filesystem::path& file, Map& map, const Senso
 // left as they are.
 void resealMapFileBytes(std::vector<std::uint8_t>& bytes);
 
-// FNV-1a (64 bit), the map file's checksum; also used to fingerprint vocabularies.
-std::uint64_t fnv1a64(const void* data, std::size_t n, std::uint64_t seed = 0xcbf29ce484222325ull);
-
 }  // namespace ilslam

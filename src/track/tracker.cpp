@@ -17,6 +17,116 @@
 
 namespace ilslam {
 
+namespace {
+// Tracking's tuning constants, by stage. Most are ORB-SLAM2's (Tracking.cc; Mur-Artal and Tardos 2017); the ones a
+// user tunes are TrackingSettings (include/ilslam/settings.hpp).
+
+// Motion model (constant velocity, the last frame's points by projection).
+// Search radius at pyramid level 0 (scaled by the level): ORB-SLAM2's stereo value th = 7 (it uses 15 for
+// monocular and RGB-D); this tracker's value since its first version, no measurement recorded.
+constexpr double kMotionModelRadiusPx = 7.0;
+// Too few matches: search again with the window widened by this factor, points and lines (ORB-SLAM2's 2 * th).
+constexpr int kMotionModelWideFactor = 2;
+// Matches (points and lines) needed before the pose is optimised: ORB-SLAM2's nmatches < 20.
+constexpr int kMotionModelMinMatches = 20;
+// Matches left after the optimisation for the motion model to succeed: ORB-SLAM2's nmatchesMap >= 10.
+constexpr int kMotionModelMinInliers = 10;
+
+// Reference keyframe (its points by descriptor, from the last frame's pose).
+// Nearest-neighbour ratio test: ORB-SLAM2's TrackReferenceKeyFrame matcher (0.7).
+constexpr double kReferenceRatio = 0.7;
+// Descriptor matches needed to try the pose: ORB-SLAM2's nmatches < 15.
+constexpr int kReferenceMinMatches = 15;
+// Matches left after the optimisation: ORB-SLAM2's nmatchesMap >= 10.
+constexpr int kReferenceMinInliers = 10;
+// Line window: the pose guess is the last frame's, without a motion prediction, so the wide window of the motion
+// model's second search (2 x lines.window_px).
+constexpr int kReferenceLineWindowFactor = 2;
+
+// Local map.
+// At most this many local keyframes: ORB-SLAM2's UpdateLocalKeyFrames (80).
+constexpr std::size_t kMaxLocalKeyFrames = 80;
+// Best covisible keyframes of each local keyframe that join the local map: ORB-SLAM2's (10).
+constexpr std::size_t kLocalMapCovisible = 10;
+// For this many frames after a relocalisation the local map is searched with the wider radius factor below
+// (ORB-SLAM2's mnLastRelocFrameId + 2, th = 5; tracking.local_map_radius otherwise).
+constexpr int kWideLocalMapFramesAfterRelocalisation = 2;
+constexpr double kLocalMapRadiusAfterRelocalisation = 5.0;
+// For this many frames after a relocalisation tracking needs this many local-map inliers instead of
+// tracking.min_local_map_inliers: ORB-SLAM2's mMaxFrames (the frame rate: 1 s at 30 Hz) and 50.
+constexpr int kRecentRelocalisationFrames = 30;
+constexpr int kMinLocalMapInliersAfterRelocalisation = 50;
+// Temporary lines (from the last frame's depth) stay in the final pose while fewer map lines than this are matched
+// (docs/lines.md, "Map lines"; the lines' first value, no measurement recorded).
+constexpr int kMinMapLinesWithoutTemporary = 10;
+// A local map point that projects into a dynamic region, within this share of its depth of the depth measured
+// there, lies on the moving object (docs/dynamic.md; the dynamic removal's first value, no measurement recorded).
+constexpr double kDynamicDepthShare = 0.05;
+
+// Keyframe decision (ORB-SLAM2's NeedNewKeyFrame, RGB-D).
+// A map with at most this many keyframes is young: its reference keyframe's points count with
+// kYoungMapMinObservations observations (else kMinObservations), and with fewer keyframes than this the
+// ratio is kYoungMapRefRatio (ORB-SLAM2's nKFs <= 2 for nMinObs and nKFs < 2 for thRefRatio).
+constexpr std::size_t kYoungMapKeyFrames = 2;
+constexpr int kYoungMapMinObservations = 2;
+constexpr int kMinObservations = 3;
+// Tracked point inliers below this share of the reference keyframe's tracked points ask for a keyframe (condition
+// 2: ORB-SLAM2's thRefRatio 0.75 for RGB-D, 0.4 for the first keyframe; docs/lines.md keeps 0.75 on purpose) ...
+constexpr double kRefRatio = 0.75;
+constexpr double kYoungMapRefRatio = 0.4;
+// ... and below this share force one whatever else (condition 1c: ORB-SLAM2's 0.25).
+constexpr double kWeakRefRatio = 0.25;
+// Fewer close points (nearer than the depth threshold) tracked than this while more than that many could be
+// created: a keyframe is needed (ORB-SLAM2's nTrackedClose < 100 && nNonTrackedClose > 70).
+constexpr int kMaxTrackedClose = 100;
+constexpr int kMinUntrackedClose = 70;
+// Point-Line frames: fewer map lines tracked than this while more than that many new mappable lines are in view
+// ask for a keyframe (docs/lines.md, "Keyframes for lines"; the lines' first values, no measurement recorded).
+constexpr int kMaxTrackedLines = 15;
+constexpr int kMinNewLines = 20;
+// A keyframe needs more inliers (points and lines) than this: ORB-SLAM2's mnMatchesInliers > 15.
+constexpr int kKeyFrameInliersAbove = 15;
+// While local mapping is busy, a keyframe only while fewer than this many wait for it: ORB-SLAM2's
+// KeyframesInQueue() < 3.
+constexpr std::size_t kMaxQueuedForKeyFrame = 3;
+
+// Relocalisation.
+// Nearest-neighbour ratio test for the candidate keyframe's points: ORB-SLAM2's Relocalization matcher (0.75).
+constexpr double kRelocRatio = 0.75;
+// Matches needed to try a candidate: ORB-SLAM2's nmatches < 15.
+constexpr int kRelocMinMatches = 15;
+// PnP-RANSAC: ORB-SLAM2's PnPsolver iterations (300) and probability (0.99). The reprojection threshold is
+// OpenCV's (solvePnPRansac's default is 8 px): 4 px since the first version, no measurement recorded; the refined
+// pose keeps the inliers it explains within the same 4 px (docs/slam.md, "Kidnapped camera").
+constexpr int kPnpIterations = 300;
+constexpr float kPnpReprojectionErrorPx = 4.0f;
+constexpr double kPnpConfidence = 0.99;
+// PnP inliers, and inliers of the first pose optimisation, needed to go on: ORB-SLAM2's minimum of 10 (its
+// PnPsolver's minInliers and nGood < 10).
+constexpr int kPnpMinInliers = 10;
+// Inliers that make a relocalisation (ORB-SLAM2's nGood >= 50; docs/slam.md: "50 verified inliers").
+constexpr int kRelocMinInliers = 50;
+// Guided search by projection with the pose found, wide then narrow: ORB-SLAM2's 10 px / 100 bits, then, when the
+// optimisation kept more than 30 inliers (but fewer than 50), 3 px / 64 bits.
+constexpr double kRelocWideRadiusPx = 10.0;
+constexpr int kRelocWideMaxDistance = kMatchThresholdHigh;  // 100
+constexpr int kRelocNarrowInliersAbove = 30;
+constexpr double kRelocNarrowRadiusPx = 3.0;
+constexpr int kRelocNarrowMaxDistance = 64;
+// Relocalisation's check against the measured depth (depthAgreement): measured on the kidnap trials, right
+// relocalisations had 0 of 159 points seen through, one onto a copy of the place 82 of 728.
+constexpr int kMinSeenThroughToReject = 20;
+constexpr double kMaxSeenThroughShare = 0.05;
+// ... judged on the recognised keyframe's points and those of its best covisible keyframes (this many), where a
+// point agrees with the measured depth d within max(kDepthAgreeMinM, kDepthAgreeShare * d) (docs/slam.md,
+// "Kidnapped camera"; the check's first values, no measurement recorded) ...
+constexpr std::size_t kDepthCheckCovisible = 10;
+constexpr double kDepthAgreeMinM = 0.1;
+constexpr double kDepthAgreeShare = 0.05;
+// ... skipping points nearer than this to the camera (the check's first value, no measurement recorded).
+constexpr double kDepthCheckMinDepthM = 0.3;
+}  // namespace
+
 const char* toString(TrackingState s) {
   switch (s) {
     case TrackingState::NotInitialized: return "not_initialized";
@@ -69,8 +179,10 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
     if (!matched && had_track) matched = (velocity_ && trackWithMotionModel(f)) || trackReferenceKeyFrame(f);
     if (matched) {
       r.inliers = trackLocalMap(f);
-      const bool recently_relocalised = f.id < last_relocalisation_frame_ + 30 && relocalisations_ > 0;
-      ok = r.inliers >= (recently_relocalised ? 50 : settings_.min_local_map_inliers);
+      const bool recently_relocalised =
+          f.id < last_relocalisation_frame_ + kRecentRelocalisationFrames && relocalisations_ > 0;
+      ok = r.inliers >= (recently_relocalised ? kMinLocalMapInliersAfterRelocalisation
+                                              : settings_.min_local_map_inliers);
     }
     // Weak tracking: too few inliers, or no pose at all (people fill the view, a blurred frame), shortly after good
     // tracking. The frame keeps a pose (its own when enough inliers support it, else the motion model's) and makes
@@ -177,7 +289,8 @@ void Tracker::interpolatePredictedRecords() {
   const Eigen::Quaterniond qa(Ta.linear()), qb(Tb.linear());
   const Eigen::Isometry3d T_ref_w = resolvedPose(b.reference);
   for (std::size_t k = first; k < end; ++k) {
-    const double s = b.timestamp > a.timestamp ? (records_[k].timestamp - a.timestamp) / (b.timestamp - a.timestamp) : 0;
+    const double s =
+        b.timestamp > a.timestamp ? (records_[k].timestamp - a.timestamp) / (b.timestamp - a.timestamp) : 0;
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = qa.slerp(s, qb).toRotationMatrix();
     T.translation() = (1 - s) * Ta.translation() + s * Tb.translation();
@@ -293,27 +406,29 @@ bool Tracker::trackWithMotionModel(Frame& f) {
   std::fill(f.points.begin(), f.points.end(), nullptr);
   std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
   const auto last_lines = f.mode == FeatureMode::PointLine ? lastFrameLines() : std::vector<MapLinePtr>{};
-  int n = matchByProjection(f, *last_, 7.0) + matchLines(f, last_lines, line_settings_.window_px);
-  if (n < 20) {
+  int n = matchByProjection(f, *last_, kMotionModelRadiusPx) + matchLines(f, last_lines, line_settings_.window_px);
+  if (n < kMotionModelMinMatches) {
     std::fill(f.points.begin(), f.points.end(), nullptr);
     std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
-    n = matchByProjection(f, *last_, 14.0) + matchLines(f, last_lines, 2 * line_settings_.window_px);
+    n = matchByProjection(f, *last_, kMotionModelWideFactor * kMotionModelRadiusPx) +
+        matchLines(f, last_lines, kMotionModelWideFactor * line_settings_.window_px);
   }
-  if (n < 20) return false;
+  if (n < kMotionModelMinMatches) return false;
   optimizePose(f, line_optimisation_);
-  return discardOutliers(f) >= 10;
+  return discardOutliers(f) >= kMotionModelMinInliers;
 }
 
 bool Tracker::trackReferenceKeyFrame(Frame& f) {
   if (!reference_ || reference_->isBad()) return false;
   std::vector<MapPointPtr> matches;
-  if (matchByDescriptor(*reference_, f, 0.7, matches) < 15) return false;
+  if (matchByDescriptor(*reference_, f, kReferenceRatio, matches) < kReferenceMinMatches) return false;
   f.points = matches;
   f.T_cw = last_ ? last_->T_cw : reference_->pose();
   std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
-  if (f.mode == FeatureMode::PointLine) matchLines(f, lastFrameLines(), 2 * line_settings_.window_px);
+  if (f.mode == FeatureMode::PointLine)
+    matchLines(f, lastFrameLines(), kReferenceLineWindowFactor * line_settings_.window_px);
   optimizePose(f, line_optimisation_);
-  return discardOutliers(f) >= 10;
+  return discardOutliers(f) >= kReferenceMinInliers;
 }
 
 void Tracker::updateLocalMap(Frame& f) {
@@ -327,18 +442,20 @@ void Tracker::updateLocalMap(Frame& f) {
   if (counter.empty()) return;
   std::vector<std::pair<int, KeyFrame*>> ranked;
   for (auto& [kf, n] : counter) ranked.emplace_back(n, kf);
-  std::sort(ranked.begin(), ranked.end(),
-            [](const auto& a, const auto& b) { return a.first != b.first ? a.first > b.first : a.second->id < b.second->id; });
+  std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
+    return a.first != b.first ? a.first > b.first : a.second->id < b.second->id;
+  });
   std::set<KeyFrame*, KeyFrameIdLess> in;
   local_keyframes_.clear();
   auto add = [&](KeyFrame* kf) {
-    if (kf && !kf->isBad() && local_keyframes_.size() < 80 && in.insert(kf).second) local_keyframes_.push_back(kf);
+    if (kf && !kf->isBad() && local_keyframes_.size() < kMaxLocalKeyFrames && in.insert(kf).second)
+      local_keyframes_.push_back(kf);
   };
   for (auto& [n, kf] : ranked) add(kf);
   const std::size_t first_ring = local_keyframes_.size();
   for (std::size_t k = 0; k < first_ring; ++k) {
     KeyFrame* kf = local_keyframes_[k];
-    for (KeyFrame* n : kf->bestCovisible(10)) add(n);
+    for (KeyFrame* n : kf->bestCovisible(kLocalMapCovisible)) add(n);
     for (KeyFrame* c : kf->children()) add(c);
     add(kf->parent());
   }
@@ -370,7 +487,7 @@ void Tracker::cullDynamicPoints(Frame& f) {
     if (!f.dynamic_mask.at<uint8_t>(v, u)) continue;
     const float measured = f.depth_image.at<float>(v, u);
     const double z = (f.T_cw * p->position()).z();
-    if (measured <= 0 || std::abs(measured - z) > 0.05 * z) continue;
+    if (measured <= 0 || std::abs(measured - z) > kDynamicDepthShare * z) continue;
     p->increaseDynamic();
     if (MapPoint::onMovingObject(*p) && !settings_.localization_only) mapper_.requestCull(p);
   }
@@ -390,8 +507,9 @@ int Tracker::trackLocalMap(Frame& f) {
     if (p) {
       p->increaseVisible();
     }
-  const bool recently = relocalisations_ > 0 && f.id < last_relocalisation_frame_ + 2;
-  matchByProjection(f, candidates, recently ? 5.0 : settings_.local_map_radius);
+  const bool recently =
+      relocalisations_ > 0 && f.id < last_relocalisation_frame_ + kWideLocalMapFramesAfterRelocalisation;
+  matchByProjection(f, candidates, recently ? kLocalMapRadiusAfterRelocalisation : settings_.local_map_radius);
   if (f.mode == FeatureMode::PointLine && !f.lines.empty()) {
     for (const auto& l : local_lines_) {
       LineProjection pr;
@@ -405,7 +523,7 @@ int Tracker::trackLocalMap(Frame& f) {
     const int in_map = static_cast<int>(std::count_if(f.line_matches.begin(), f.line_matches.end(),
                                                       [](const auto& m) { return m != nullptr; })) +
                        matchLines(f, local_lines_, line_settings_.window_px);
-    if (in_map < 10)
+    if (in_map < kMinMapLinesWithoutTemporary)
       for (std::size_t i = 0; i < f.lines.size(); ++i)
         if (!f.line_matches[i] && temporary[i]) f.line_matches[i] = temporary[i];
   }
@@ -429,7 +547,9 @@ int Tracker::trackLocalMap(Frame& f) {
 bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
   if (settings_.localization_only) return false;
   const std::size_t kfs = map_.keyFrameCount();
-  const int ref_matches = reference_ ? reference_->trackedMapPoints(kfs <= 2 ? 2 : 3) : 0;
+  const int ref_matches =
+      reference_ ? reference_->trackedMapPoints(kfs <= kYoungMapKeyFrames ? kYoungMapMinObservations : kMinObservations)
+                 : 0;
   // The ratio tests compare like with like: the frame's tracked map points against the reference's. Counting the
   // frame's lines too would delay keyframes in Point-Line frames against a reference made without lines (each
   // short dip of the score below the threshold shifted the keyframes that follow; sitting_halfsphere).
@@ -440,7 +560,7 @@ bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
     if (f.points[i] && !f.outlier[i]) ++tracked_close;
     else ++untracked_close;
   }
-  bool need_close = tracked_close < 100 && untracked_close > 70;
+  bool need_close = tracked_close < kMaxTrackedClose && untracked_close > kMinUntrackedClose;
   if (f.mode == FeatureMode::PointLine && point_line_run_ >= line_settings_.keyframe_after_frames) {
     // Point-Line frames also need map lines to track against: new ones come with keyframes. Not for a score
     // that dips below the threshold for a few frames (sitting_xyz: each such keyframe cost accuracy, docs/lines.md).
@@ -452,15 +572,15 @@ bool Tracker::needKeyFrame(const Frame& f, int inliers) const {
       // counting them asked for a keyframe in every frame while they were in view (fr3 walking_xyz's real path).
       new_lines += !in_map && lineMakesMapLine(f, i);
     }
-    need_close = need_close || (tracked_lines < 15 && new_lines > 20);
+    need_close = need_close || (tracked_lines < kMaxTrackedLines && new_lines > kMinNewLines);
   }
-  const double ratio = kfs < 2 ? 0.4 : 0.75;
+  const double ratio = kfs < kYoungMapKeyFrames ? kYoungMapRefRatio : kRefRatio;
   const bool c1a = f.id >= last_keyframe_frame_ + settings_.max_frames_between_keyframes;
   const bool c1b = mapper_.idle();
-  const bool c1c = point_inliers < 0.25 * ref_matches || need_close;
-  const bool c2 = (point_inliers < ratio * ref_matches || need_close) && inliers > 15;
+  const bool c1c = point_inliers < kWeakRefRatio * ref_matches || need_close;
+  const bool c2 = (point_inliers < ratio * ref_matches || need_close) && inliers > kKeyFrameInliersAbove;
   if (!((c1a || c1b || c1c) && c2)) return false;
-  return mapper_.idle() || mapper_.queued() < 3;
+  return mapper_.idle() || mapper_.queued() < kMaxQueuedForKeyFrame;
 }
 
 void Tracker::createKeyFrame(Frame& f) {
@@ -533,13 +653,6 @@ std::vector<KeyFramePtr> Tracker::bruteForceRelocalisationCandidates() const {
   return candidates;
 }
 
-namespace {
-// Relocalisation's check against the measured depth (depthAgreement): measured on the kidnap trials, right
-// relocalisations had 0 of 159 points seen through, one onto a copy of the place 82 of 728.
-constexpr int kMinSeenThroughToReject = 20;
-constexpr double kMaxSeenThroughShare = 0.05;
-}  // namespace
-
 bool Tracker::relocalise(Frame& f) {
   // With a vocabulary: the keyframes the database finds similar (ORB-SLAM's rules), matched through the direct
   // index; without: a fixed sample of keyframes, matched exhaustively.
@@ -555,8 +668,8 @@ bool Tracker::relocalise(Frame& f) {
   for (const auto& kf : candidates) {
     if (kf->isBad()) continue;
     std::vector<MapPointPtr> matches;
-    const int n = bow ? searchByBoW(*kf, f, 0.75, matches) : matchByDescriptor(*kf, f, 0.75, matches);
-    bool found = n >= 15 && relocaliseFromMatches(f, *kf, matches);
+    const int n = bow ? searchByBoW(*kf, f, kRelocRatio, matches) : matchByDescriptor(*kf, f, kRelocRatio, matches);
+    bool found = n >= kRelocMinMatches && relocaliseFromMatches(f, *kf, matches);
     DepthAgreement depth;
     if (found) depth = depthAgreement(f, *kf);
     // A copy of the place (the sim's carpet and walls repeat every 1.2 m; tiled floors do too) agrees with most of
@@ -586,20 +699,20 @@ DepthAgreement depthAgreement(const Frame& f, const KeyFrame& kf) {
   if (f.depth_image.empty()) return a;
   const PinholeCamera& c = f.sensor->camera;
   std::set<MapPoint*> seen;
-  std::vector<KeyFrame*> kfs = kf.bestCovisible(10);
+  std::vector<KeyFrame*> kfs = kf.bestCovisible(kDepthCheckCovisible);
   kfs.push_back(const_cast<KeyFrame*>(&kf));
   for (KeyFrame* k : kfs) {
     if (k->isBad()) continue;
     for (const auto& p : k->validMapPoints()) {
       if (!seen.insert(p.get()).second) continue;
       const Eigen::Vector3d pc = f.T_cw * p->position();
-      if (pc.z() < 0.3) continue;
+      if (pc.z() < kDepthCheckMinDepthM) continue;
       const int u = static_cast<int>(std::lround(c.fx * pc.x() / pc.z() + c.cx)),
                 v = static_cast<int>(std::lround(c.fy * pc.y() / pc.z() + c.cy));
       if (u < 0 || v < 0 || u >= f.depth_image.cols || v >= f.depth_image.rows) continue;
       const float d = f.depth_image.at<float>(v, u);
       if (!(d > 0)) continue;
-      const double tolerance = std::max(0.1, 0.05 * d);
+      const double tolerance = std::max(kDepthAgreeMinM, kDepthAgreeShare * d);
       if (std::abs(pc.z() - d) <= tolerance) ++a.agree;
       else if (pc.z() < d - tolerance) ++a.seen_through;  // farther: occluded by something nearer, no evidence
     }
@@ -621,8 +734,9 @@ bool Tracker::relocaliseFromMatches(Frame& f, const KeyFrame& kf, const std::vec
   cv::Mat rvec, tvec;
   std::vector<int> inl;
   const PinholeCamera& c = f.sensor->camera;
-  if (!cv::solvePnPRansac(obj, img, c.cameraMatrix(), cv::noArray(), rvec, tvec, false, 300, 4.0f, 0.99, inl) ||
-      inl.size() < 10)
+  if (!cv::solvePnPRansac(obj, img, c.cameraMatrix(), cv::noArray(), rvec, tvec, false, kPnpIterations,
+                          kPnpReprojectionErrorPx, kPnpConfidence, inl) ||
+      inl.size() < kPnpMinInliers)
     return false;
   // OpenCV refines the RANSAC model on its inliers with an iterative solver that can run off to a degenerate pose
   // (every point hundreds of metres ahead) and still reports the RANSAC inliers: keep only the inliers the
@@ -633,7 +747,7 @@ bool Tracker::relocaliseFromMatches(Frame& f, const KeyFrame& kf, const std::vec
     std::vector<int> kept;
     for (int k : inl) {
       const cv::Point2f d = proj[k] - img[k];
-      if (d.dot(d) <= 16.0f) kept.push_back(k);
+      if (d.dot(d) <= kPnpReprojectionErrorPx * kPnpReprojectionErrorPx) kept.push_back(k);
     }
     return kept;
   };
@@ -655,7 +769,7 @@ bool Tracker::relocaliseFromMatches(Frame& f, const KeyFrame& kf, const std::vec
       }
     }
   }
-  if (kept.size() < 10) return false;
+  if (kept.size() < kPnpMinInliers) return false;
   inl = std::move(kept);
   cv::Mat R;
   cv::Rodrigues(rvec, R);
@@ -671,7 +785,7 @@ bool Tracker::relocaliseFromMatches(Frame& f, const KeyFrame& kf, const std::vec
   std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
   for (int k : inl) f.points[idx[k]] = matches[idx[k]];
   int good = optimizePose(f);
-  if (good < 10) return false;
+  if (good < kPnpMinInliers) return false;
   discardOutliers(f);
   auto matched = [&] {
     std::vector<char> already(f.size(), 0);
@@ -680,12 +794,15 @@ bool Tracker::relocaliseFromMatches(Frame& f, const KeyFrame& kf, const std::vec
   };
   // Too few inliers: more of the keyframe's points by projection with the pose found, wide then narrow (ORB-SLAM's
   // 10 px / 100 bits, then 3 px / 64 bits once the pose is better).
-  if (good < 50 && matchByProjection(f, kf, matched(), 10.0, 100) + good >= 50) {
+  if (good < kRelocMinInliers &&
+      matchByProjection(f, kf, matched(), kRelocWideRadiusPx, kRelocWideMaxDistance) + good >= kRelocMinInliers) {
     good = optimizePose(f);
-    if (good > 30 && good < 50 && matchByProjection(f, kf, matched(), 3.0, 64) + good >= 50) good = optimizePose(f);
+    if (good > kRelocNarrowInliersAbove && good < kRelocMinInliers &&
+        matchByProjection(f, kf, matched(), kRelocNarrowRadiusPx, kRelocNarrowMaxDistance) + good >= kRelocMinInliers)
+      good = optimizePose(f);
     discardOutliers(f);
   }
-  return good >= 50;
+  return good >= kRelocMinInliers;
 }
 
 }  // namespace ilslam

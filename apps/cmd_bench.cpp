@@ -77,8 +77,8 @@ void requireDetectorModels(const bench::Suite& suite, const fs::path& data_dir) 
     for (const auto& method : suite.methods) {
       const fs::path folder = seq.path.empty() ? data_dir / seq.renderedName() : seq.path;
       const RunOptions o = detectorOptions(bench::cellArguments(suite, folder, method, {}, seq.run_args));
-      const std::vector<std::string> key = {o.settings, o.preset, o.detections, o.model, o.no_dynamic ? "1" : "0",
-                                            o.segmentation ? "1" : "0"};
+      const std::vector<std::string> key = {
+          o.settings, o.preset, o.detections, o.model, o.no_dynamic ? "1" : "0", o.segmentation ? "1" : "0"};
       if (!checked.insert(key).second) continue;
       std::error_code ec;
       // A settings file that is not there yet (in a sequence still to be rendered) is left to its cells.
@@ -96,7 +96,8 @@ void requireDetectorModels(const bench::Suite& suite, const fs::path& data_dir) 
 }  // namespace
 
 void addBenchCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("bench", "Run a benchmark suite (sequences x methods x runs) and write the paper's tables");
+  auto* cmd =
+      app.add_subcommand("bench", "Run a benchmark suite (sequences x methods x runs) and write the paper's tables");
   struct Args {
     std::string suite, methods, sequences, data, out;
     std::vector<std::string> datasets;
@@ -188,8 +189,10 @@ void addBenchCommand(CLI::App& app) {
     writeFileAtomically(o.out_dir / "cells.csv", bench::cellsCsv(r));
     writeFileAtomically(o.out_dir / "summary.csv", bench::summaryCsv(suite, r));
     std::printf("%s", tables.c_str());
-    std::fprintf(stderr, "%zu cells run, %zu complete from earlier runs, %zu failed; tables in %s (tables.md, "
-                 "summary.csv, cells.csv)\n", r.ran, r.reused, r.failed, o.out_dir.c_str());
+    std::fprintf(stderr,
+                 "%zu cells run, %zu complete from earlier runs, %zu failed; tables in %s (tables.md, "
+                 "summary.csv, cells.csv)\n",
+                 r.ran, r.reused, r.failed, o.out_dir.c_str());
     if (r.interrupted) {
       std::fprintf(stderr, "interrupted: run the same command again to finish the missing cells\n");
       throw CLI::RuntimeError(128 + InterruptGuard::requested());

@@ -12,7 +12,8 @@
 namespace ilslam::cli {
 
 void addCalibrateAwareCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("calibrate-aware", "Set the feature-aware c_base and threshold from a stable sequence");
+  auto* cmd =
+      app.add_subcommand("calibrate-aware", "Set the feature-aware c_base and threshold from a stable sequence");
   auto o = std::make_shared<RunOptions>();
   auto out = std::make_shared<std::string>();
   cmd->add_option("--dataset", o->dataset, "a stable sequence folder (little motion of people)")
@@ -21,7 +22,8 @@ void addCalibrateAwareCommand(CLI::App& app) {
   cmd->add_option("--camera", o->camera, "auto, fr1, fr2, fr3 or bonn")->capture_default_str();
   cmd->add_option("--settings", o->settings, "settings YAML (camera, dynamic removal)")->check(CLI::ExistingFile);
   cmd->add_option("--associations", o->associations, "associations file");
-  cmd->add_option("--detections", o->detections, "precomputed detections instead of the detector")->check(CLI::ExistingFile);
+  cmd->add_option("--detections", o->detections, "precomputed detections instead of the detector")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--model", o->model, "YOLOv8 ONNX detector");
   cmd->add_option("--max-frames", o->max_frames, "use only the first N frames (0: all)");
   cmd->add_option("--out", *out, "write the `lines:` settings here (YAML) as well as printing them");

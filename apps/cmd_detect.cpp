@@ -98,13 +98,16 @@ void runDetect(const DetectOptions& o) {
 }  // namespace
 
 void addDetectCommand(CLI::App& app) {
-  auto* cmd = app.add_subcommand("detect", "Run the YOLOv8 detector on a sequence's rgb images; write a detections file");
+  auto* cmd =
+      app.add_subcommand("detect", "Run the YOLOv8 detector on a sequence's rgb images; write a detections file");
   auto o = std::make_shared<DetectOptions>();
   cmd->add_option("--dataset", o->dataset, "sequence folder (rgb.txt)")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--out", o->out, "detections file to write")->required();
   cmd->add_option("--model", o->model, "YOLOv8 ONNX detector (default: SHARED/models/yolov8n_deq_fp32_320.onnx)");
   cmd->add_option("--detector-backend", o->backend, "auto, onnxruntime or opencv")->capture_default_str();
-  cmd->add_option("--confidence", o->confidence, "minimum class score")->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--confidence", o->confidence, "minimum class score")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--classes", o->classes, "COCO class names to keep")->capture_default_str();
   // More inference threads than cores only adds contention (and an unbounded count exhausts the thread limit).
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));

@@ -51,7 +51,9 @@ void requireFinite(const ErrorStatistics& s, const std::string& estimate, const 
                                " statistics are not finite (coordinates too large for the computation?)");
 }
 
-void printRow(const char* name, double value, const char* unit) { std::printf("  %-8s %10.6f %s\n", name, value, unit); }
+void printRow(const char* name, double value, const char* unit) {
+  std::printf("  %-8s %10.6f %s\n", name, value, unit);
+}
 
 void printStats(const ErrorStatistics& s, const char* unit) {
   printRow("rmse", s.rmse, unit);
@@ -86,10 +88,11 @@ void addEvalCommand(CLI::App& app) {
     const Trajectory est = readTrajectory(ate_files->estimate);
     const AteResult r = computeAte(gt, est, *ate_opts);
     requireFinite(r.stats, ate_files->estimate, "ATE");
-    if (!ate_files->plot.empty()) writeAtePlotSvg(ate_files->plot, r, std::filesystem::path(ate_files->estimate).stem());
+    if (!ate_files->plot.empty())
+      writeAtePlotSvg(ate_files->plot, r, std::filesystem::path(ate_files->estimate).stem());
     if (ate_files->json) {
-      nlohmann::ordered_json j{{"pairs", r.stats.count}, {"rmse", r.stats.rmse},     {"mean", r.stats.mean},
-                               {"median", r.stats.median}, {"std", r.stats.std}, {"min", r.stats.min},
+      nlohmann::ordered_json j{{"pairs", r.stats.count},   {"rmse", r.stats.rmse}, {"mean", r.stats.mean},
+                               {"median", r.stats.median}, {"std", r.stats.std},   {"min", r.stats.min},
                                {"max", r.stats.max}};
       std::printf("%s\n", j.dump().c_str());
       return;
@@ -116,8 +119,9 @@ void addEvalCommand(CLI::App& app) {
   rpe_cmd->add_option("--scale", rpe_opts->scale, "scale applied to the estimate's relative translations")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  rpe_cmd->add_option("--max-pairs", rpe_opts->max_pairs,
-                      "keep a fixed-seed random sample of this many pairs when there are more (0: all)")
+  rpe_cmd
+      ->add_option("--max-pairs", rpe_opts->max_pairs,
+                   "keep a fixed-seed random sample of this many pairs when there are more (0: all)")
       ->capture_default_str();
   rpe_cmd->callback([rpe_files, rpe_opts, unit] {
     rpe_opts->unit = parseDeltaUnit(*unit);
@@ -126,11 +130,12 @@ void addEvalCommand(CLI::App& app) {
     const RpeResult r = computeRpe(gt, est, *rpe_opts);
     requireFinite(r.translation, rpe_files->estimate, "translational RPE");
     requireFinite(r.rotation_deg, rpe_files->estimate, "rotational RPE");
-    if (!rpe_files->plot.empty()) writeRpePlotSvg(rpe_files->plot, r, std::filesystem::path(rpe_files->estimate).stem());
+    if (!rpe_files->plot.empty())
+      writeRpePlotSvg(rpe_files->plot, r, std::filesystem::path(rpe_files->estimate).stem());
     if (rpe_files->json) {
-      nlohmann::ordered_json j{{"pairs", r.translation.count},        {"trans_rmse", r.translation.rmse},
-                               {"trans_mean", r.translation.mean},    {"trans_median", r.translation.median},
-                               {"trans_std", r.translation.std},      {"rot_rmse", r.rotation_deg.rmse},
+      nlohmann::ordered_json j{{"pairs", r.translation.count},     {"trans_rmse", r.translation.rmse},
+                               {"trans_mean", r.translation.mean}, {"trans_median", r.translation.median},
+                               {"trans_std", r.translation.std},   {"rot_rmse", r.rotation_deg.rmse},
                                {"rot_mean", r.rotation_deg.mean}};
       std::printf("%s\n", j.dump().c_str());
       return;

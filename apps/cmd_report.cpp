@@ -18,13 +18,14 @@ void addReportCommand(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--out", *out, "HTML file (default: RUN_DIR/report.html for one run, report.html for several)");
-  cmd->add_option("--max-points", options->max_points, "map points in the 3D view, all runs together (decimated beyond)")
+  cmd->add_option("--max-points", options->max_points,
+                  "map points in the 3D view, all runs together (decimated beyond)")
       ->capture_default_str();
   cmd->add_option("--max-frames", options->max_frames, "annotated frames shown per run (from RUN_DIR/frames/)")
       ->capture_default_str();
   cmd->callback([runs, out, options] {
     std::vector<std::filesystem::path> dirs(runs->begin(), runs->end());
-    const std::filesystem::path file = !out->empty() ? std::filesystem::path(*out)
+    const std::filesystem::path file = !out->empty()      ? std::filesystem::path(*out)
                                        : dirs.size() == 1 ? dirs[0] / "report.html"
                                                           : std::filesystem::path("report.html");
     const auto t0 = std::chrono::steady_clock::now();

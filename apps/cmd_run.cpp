@@ -19,9 +19,12 @@ void addRunCommand(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "Run SLAM on a TUM RGB-D sequence folder (real or from `ilslam sim`)");
   auto o = std::make_shared<RunOptions>();
   auto out = std::make_shared<std::string>("results");
-  cmd->add_option("--dataset", o->dataset, "sequence folder (rgb.txt, depth.txt, ...)")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--dataset", o->dataset, "sequence folder (rgb.txt, depth.txt, ...)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   cmd->add_option("--camera", o->camera, "auto, fr1, fr2, fr3 or bonn")->capture_default_str();
-  cmd->add_option("--settings", o->settings, "settings YAML (camera and system); overrides --camera")->check(CLI::ExistingFile);
+  cmd->add_option("--settings", o->settings, "settings YAML (camera and system); overrides --camera")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--preset", o->preset, "method: default (ilslam's) or paper (IL-SLAM as the paper writes it)")
       ->capture_default_str()
       ->check(CLI::IsMember(methodPresetNames()));
@@ -56,17 +59,20 @@ void addRunCommand(CLI::App& app) {
                   "the camera reappears elsewhere; stats.json says when tracking came back");
   cmd->add_option("--lines", o->lines, "line features: never, always or aware (default: settings, else aware)")
       ->check(CLI::IsMember({"never", "always", "aware"}));
-  cmd->add_option("--save-frames", o->save_frames, "draw every N-th frame (points, boxes, lines, score) into OUT/frames")
+  cmd->add_option("--save-frames", o->save_frames,
+                  "draw every N-th frame (points, boxes, lines, score) into OUT/frames")
       ->check(count);
   auto report = std::make_shared<bool>(false);
   cmd->add_flag("--report", *report, "write OUT/report.html at the end (as `ilslam report OUT`)");
   cmd->add_option("--export-map", o->export_map, "the map as PLY: coloured points, lines as edges, keyframe positions");
-  cmd->add_option("--export-dense", o->export_dense, "a dense coloured PLY cloud from the keyframes' depth, people removed");
+  cmd->add_option("--export-dense", o->export_dense,
+                  "a dense coloured PLY cloud from the keyframes' depth, people removed");
   cmd->add_option("--dense-voxel", o->dense_voxel_m, "voxel size of the dense cloud in metres")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--save-masks", o->save_masks, "write each frame's dynamic mask to OUT/masks/ (named like rgb/)");
-  cmd->add_option("--save-map", o->save_map, "write the map to FILE after the run, an interrupted one too (docs/slam.md)");
+  cmd->add_option("--save-map", o->save_map,
+                  "write the map to FILE after the run, an interrupted one too (docs/slam.md)");
   auto* load_map = cmd->add_option("--load-map", o->load_map,
                                    "start from a saved map: relocalise in it, then go on mapping into it");
   cmd->add_flag("--localization-only", o->localization_only,
@@ -92,8 +98,10 @@ void addRunCommand(CLI::App& app) {
     }
     if (s.partial) {
       const int signal = InterruptGuard::requested();
-      std::fprintf(stderr, "interrupted by %s after %zu frames: the results so far are in %s (stats.json: "
-               "\"partial\": true)\n", signalName(signal), s.stats.frames + s.skipped_frames, o->out.c_str());
+      std::fprintf(stderr,
+                   "interrupted by %s after %zu frames: the results so far are in %s (stats.json: "
+                   "\"partial\": true)\n",
+                   signalName(signal), s.stats.frames + s.skipped_frames, o->out.c_str());
       throw CLI::RuntimeError(128 + signal);  // the shell's convention for "ended by this signal"
     }
   });

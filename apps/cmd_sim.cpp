@@ -59,8 +59,10 @@ void addSimCommand(CLI::App& app) {
   }();
   cmd->add_option("--out", a->out, "output folder (created)")->required();
   cmd->add_option("--preset", a->preset, "named preset: " + presets);
-  auto* scene_opt = cmd->add_option("--scene", a->o.scene, "office, lowtex, lab, corridor or desk")->capture_default_str();
-  auto* actors_opt = cmd->add_option("--actors", a->o.actors.behaviour, "walking, sitting or none")->capture_default_str();
+  auto* scene_opt =
+      cmd->add_option("--scene", a->o.scene, "office, lowtex, lab, corridor or desk")->capture_default_str();
+  auto* actors_opt =
+      cmd->add_option("--actors", a->o.actors.behaviour, "walking, sitting or none")->capture_default_str();
   auto* people_opt = cmd->add_option("--people", a->o.actors.kind,
                                      "articulated, billboard (photo cut-outs), mixed or photo (photo people with "
                                      "bodies: slabs, legs, turning)")
@@ -111,7 +113,8 @@ void addSimCommand(CLI::App& app) {
        [](auto& o, const auto& g) { o.actors.walk.close_prob = g.actors.walk.close_prob; }},
       {cmd->add_flag("--photo-variety,!--no-photo-variety", ph.variety, "flipped, recoloured, rescaled photo people"),
        [](auto& o, const auto& g) { o.actors.photo.variety = g.actors.photo.variety; }},
-      {cmd->add_flag("--photo-body,!--flat-people", ph.body, "photo people as curved slabs with swinging legs, turning"),
+      {cmd->add_flag("--photo-body,!--flat-people", ph.body,
+                     "photo people as curved slabs with swinging legs, turning"),
        [](auto& o, const auto& g) { o.actors.photo.body = g.actors.photo.body; }},
       {cmd->add_flag("--projector-shadow,!--no-projector-shadow", ds.projector_shadow, "Kinect shadow bands"),
        [](auto& o, const auto& g) { o.depth_sensor.projector_shadow = g.depth_sensor.projector_shadow; }},
@@ -119,13 +122,15 @@ void addSimCommand(CLI::App& app) {
        [](auto& o, const auto& g) { o.depth_sensor.fattening_px = g.depth_sensor.fattening_px; }},
       {cmd->add_flag("--ir-dropout,!--no-ir-dropout", ds.ir_dropout, "no depth on dark, shiny and glass surfaces"),
        [](auto& o, const auto& g) { o.depth_sensor.ir_dropout = g.depth_sensor.ir_dropout; }},
-      {cmd->add_flag("--photo-textures,!--no-photo-textures", a->o.photo_textures, "posters, views, detail from photos"),
+      {cmd->add_flag("--photo-textures,!--no-photo-textures", a->o.photo_textures,
+                     "posters, views, detail from photos"),
        [](auto& o, const auto& g) { o.photo_textures = g.photo_textures; }},
       {cmd->add_flag("--actor-blur,!--no-actor-blur", a->o.actor_blur, "motion blur along the people's own motion"),
        [](auto& o, const auto& g) { o.actor_blur = g.actor_blur; }},
-      {cmd->add_flag("--trajectory-world,!--trajectory-at-start", a->o.trajectory_in_world,
-                     "use the trajectory's poses as they are (the scene's world frame; loop_desk) instead of moving its "
-                     "first pose to the scene's start"),
+      {cmd->add_flag(
+           "--trajectory-world,!--trajectory-at-start", a->o.trajectory_in_world,
+           "use the trajectory's poses as they are (the scene's world frame; loop_desk) instead of moving its "
+           "first pose to the scene's start"),
        [](auto& o, const auto& g) { o.trajectory_in_world = g.trajectory_in_world; }},
       {people_opt, [](auto& o, const auto& g) { o.actors.kind = g.actors.kind; }},
       {count_opt, [](auto& o, const auto& g) { o.actors.count = g.actors.count; }},
@@ -150,14 +155,12 @@ void addSimCommand(CLI::App& app) {
     for (const auto& [option, set] : effects)
       if (option->count()) set(o, a->o);
     if (o.motion == "synthetic") o.motion = o.synthetic_motion;
-    o.tum_reference = a->tum_reference.empty() ? defaultSharedDir() / "tum_reference"
-                                               : std::filesystem::path(a->tum_reference);
+    o.tum_reference =
+        a->tum_reference.empty() ? defaultSharedDir() / "tum_reference" : std::filesystem::path(a->tum_reference);
     for (const auto& t : a->textures) o.texture_dirs.emplace_back(t);
     // Without --camera or --settings the preset's intrinsics (fr2 for loop_desk; fr3 otherwise) stay.
-    if (!a->settings.empty())
-      o.camera = loadCameraSettings(a->settings);
-    else if (camera_opt->count())
-      o.camera = tumCameraPreset(a->camera);
+    if (!a->settings.empty()) o.camera = loadCameraSettings(a->settings);
+    else if (camera_opt->count()) o.camera = tumCameraPreset(a->camera);
     if (a->no_kidnap) o.kidnaps.clear();
     if (kidnap_opt->count()) {
       o.kidnaps.clear();
@@ -181,15 +184,15 @@ void addSimCommand(CLI::App& app) {
     const auto r = sim::renderSequence(o, a->out, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
     bar.finish();
     for (const auto& n : r.notes) spdlog::warn("{}", n);
-    std::printf("%zu rgb + %zu depth frames, %zu ground-truth poses in %s (%.1f s, %.1f frame pairs/s); people "
-                "cover %.1f %% of the image on average, %.1f %% at most (>= 60 %% in %.1f %% of the frames, "
-                "longest %.2f s; %.1f %% in the first frame; boxes up to %.1f %%, over 60 %% for %.2f s); %d photo "
-                "people; %zu photo textures\n",
-                r.rgb_frames, r.depth_frames, r.groundtruth_poses, a->out.c_str(), r.seconds_taken,
-                r.rgb_frames / r.seconds_taken, 100 * r.mean_coverage, 100 * r.max_coverage,
-                100 * r.share_frames_over_60, r.longest_over_60_s, 100 * r.first_frame_coverage,
-                100 * r.max_box_coverage, r.longest_box_over_60_s, r.billboards,
-                r.photos_used);
+    std::printf(
+        "%zu rgb + %zu depth frames, %zu ground-truth poses in %s (%.1f s, %.1f frame pairs/s); people "
+        "cover %.1f %% of the image on average, %.1f %% at most (>= 60 %% in %.1f %% of the frames, "
+        "longest %.2f s; %.1f %% in the first frame; boxes up to %.1f %%, over 60 %% for %.2f s); %d photo "
+        "people; %zu photo textures\n",
+        r.rgb_frames, r.depth_frames, r.groundtruth_poses, a->out.c_str(), r.seconds_taken,
+        r.rgb_frames / r.seconds_taken, 100 * r.mean_coverage, 100 * r.max_coverage, 100 * r.share_frames_over_60,
+        r.longest_over_60_s, 100 * r.first_frame_coverage, 100 * r.max_box_coverage, r.longest_box_over_60_s,
+        r.billboards, r.photos_used);
     for (const auto& g : r.gaps)
       std::printf("kidnap %s: %zu rgb and %zu depth frames cut after %.6f; the camera comes back at %.6f\n",
                   sim::kidnapText(g.kidnap).c_str(), g.rgb_removed, g.depth_removed, g.last_stamp_before,

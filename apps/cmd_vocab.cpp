@@ -35,7 +35,8 @@ struct TrainOptions {
 bool isImageFile(const fs::path& p) {
   static const std::set<std::string> kExtensions = {".png", ".jpg", ".jpeg", ".ppm", ".pgm", ".bmp", ".tif", ".tiff"};
   std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return kExtensions.count(ext) > 0;
 }
 
@@ -110,11 +111,12 @@ void info(const fs::path& file) {
   const Vocabulary v = Vocabulary::load(file);
   const double load_ms = 1000 * secondsSince(t0), cpu_ms = 1000.0 * (std::clock() - c0) / CLOCKS_PER_SEC;
   const auto i = v.info();
-  std::printf("file: %s (%.2f MB)\nbranching k: %d\nlevels L: %d\nwords: %zu\nnodes: %zu\n"
-              "trained on: %llu descriptors of %llu images\nload time: %.1f ms (CPU %.1f ms)\n",
-              file.c_str(), fs::file_size(file) / 1e6, i.branching, i.levels, i.words, i.nodes,
-              static_cast<unsigned long long>(i.training_descriptors),
-              static_cast<unsigned long long>(i.training_images), load_ms, cpu_ms);
+  std::printf(
+      "file: %s (%.2f MB)\nbranching k: %d\nlevels L: %d\nwords: %zu\nnodes: %zu\n"
+      "trained on: %llu descriptors of %llu images\nload time: %.1f ms (CPU %.1f ms)\n",
+      file.c_str(), fs::file_size(file) / 1e6, i.branching, i.levels, i.words, i.nodes,
+      static_cast<unsigned long long>(i.training_descriptors), static_cast<unsigned long long>(i.training_images),
+      load_ms, cpu_ms);
 }
 
 }  // namespace
@@ -132,7 +134,9 @@ void addVocabCommand(CLI::App& app) {
   tr->add_option("--levels", o->training.levels, "depth of the tree")->capture_default_str()->check(CLI::Range(1, 12));
   tr->add_option("--max-images", o->max_images, "use at most this many images, spread evenly (0: all)")
       ->capture_default_str();
-  tr->add_option("--features", o->features, "ORB features per image")->capture_default_str()->check(CLI::Range(100, 100000));
+  tr->add_option("--features", o->features, "ORB features per image")
+      ->capture_default_str()
+      ->check(CLI::Range(100, 100000));
   tr->add_option("--seed", o->training.seed, "seed of the k-means++ seeding")->capture_default_str();
   tr->callback([o] { train(*o); });
 

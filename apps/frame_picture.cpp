@@ -14,7 +14,8 @@ cv::Mat drawFramePicture(const cv::Mat& bgr, const TrackOutput& out, double thre
   cv::Mat img = bgr.clone();
   const cv::Scalar green(60, 200, 60), red(40, 40, 230), orange(0, 150, 255), blue(230, 120, 30), cyan(220, 220, 0);
   for (const auto& d : out.detections)  // detector boxes yellow, moving regions found by geometry magenta
-    cv::rectangle(img, cv::Rect(d.box), d.class_name == kMovingClass ? cv::Scalar(255, 0, 255) : cv::Scalar(0, 255, 255), 2);
+    cv::rectangle(img, cv::Rect(d.box),
+                  d.class_name == kMovingClass ? cv::Scalar(255, 0, 255) : cv::Scalar(0, 255, 255), 2);
   for (const auto& d : out.moving_regions) cv::rectangle(img, cv::Rect(d.box), cv::Scalar(255, 0, 255), 2);
   for (std::size_t i = 0; i < out.line_segments.size(); ++i) {
     const LineFate s = out.line_status[i];
@@ -26,8 +27,11 @@ cv::Mat drawFramePicture(const cv::Mat& bgr, const TrackOutput& out, double thre
   }
   for (std::size_t i = 0; i < out.raw_points.size(); ++i) {
     const KeypointFate r = out.removal[i];
-    cv::circle(img, out.raw_points[i], 2, r == KeypointFate::Kept ? green : r == KeypointFate::InRegion ? red : orange, -1,
-               cv::LINE_AA);
+    cv::circle(img, out.raw_points[i], 2,
+               r == KeypointFate::Kept       ? green
+               : r == KeypointFate::InRegion ? red
+                                             : orange,
+               -1, cv::LINE_AA);
   }
   const bool point_line = out.mode == FeatureMode::PointLine;
   const std::string text = fmt::format("Q = {:.2f} (th {:.2f})  {}", out.quality.score, threshold,

@@ -17,7 +17,8 @@ class InterruptGuard {
   static int requested();
 
  private:
-  struct sigaction old_int_{}, old_term_{};
+  struct sigaction old_int_ {
+  }, old_term_{};
 };
 
 // "SIGINT", "SIGTERM" or "signal N".

@@ -7,7 +7,9 @@
 namespace ilslam::cli {
 
 ProgressBar::ProgressBar(std::string label)
-    : label_(std::move(label)), tty_(isatty(fileno(stderr)) != 0), start_(std::chrono::steady_clock::now()),
+    : label_(std::move(label)),
+      tty_(isatty(fileno(stderr)) != 0),
+      start_(std::chrono::steady_clock::now()),
       last_(start_) {}
 
 void ProgressBar::update(std::size_t done, std::size_t total) {
@@ -17,8 +19,8 @@ void ProgressBar::update(std::size_t done, std::size_t total) {
   last_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const int width = 30, filled = static_cast<int>(width * done / total);
-  std::fprintf(stderr, "\r%s [%.*s%*s] %3d%% %zu/%zu %.1f/s ", label_.c_str(), filled,
-               "##############################", width - filled, "", static_cast<int>(100 * done / total), done, total,
+  std::fprintf(stderr, "\r%s [%.*s%*s] %3d%% %zu/%zu %.1f/s ", label_.c_str(), filled, "##############################",
+               width - filled, "", static_cast<int>(100 * done / total), done, total,
                elapsed > 0 ? done / elapsed : 0.0);
   std::fflush(stderr);
 }

@@ -36,9 +36,9 @@ struct FrameRecords {
   std::size_t moving_regions_released = 0;
   std::map<std::string, std::size_t> epipolar_outcomes;  // with dynamic removal on
   std::vector<FrameModeRecord> modes;
-  RemovalQuality removal;            // against the sim's masks (RunSetup::masks)
+  RemovalQuality removal;  // against the sim's masks (RunSetup::masks)
   LineRemovalQuality line_removal;
-  FrameLog log;                      // OUT/frames.csv
+  FrameLog log;  // OUT/frames.csv
 
   // The frame's modes, lines and removal (the figures that are not times).
   void addFrame(double timestamp, const TrackOutput& out, bool dynamic_enabled);

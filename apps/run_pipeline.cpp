@@ -46,10 +46,11 @@ RunSummary runDataset(const RunOptions& o) {
 
 void printSummary(const RunSummary& s) {
   const auto& st = s.stats;
-  std::printf("frames %zu, tracked %zu (%.1f %%; weak %zu), lost events %d, weak events %d, relocalisations %d, "
-              "keyframes %zu, map points %zu\n",
-              st.frames, st.frames_tracked, st.frames ? 100.0 * st.frames_tracked / st.frames : 0.0, st.frames_weak,
-              st.lost_events, st.weak_events, st.relocalisations, st.keyframes, st.map_points);
+  std::printf(
+      "frames %zu, tracked %zu (%.1f %%; weak %zu), lost events %d, weak events %d, relocalisations %d, "
+      "keyframes %zu, map points %zu\n",
+      st.frames, st.frames_tracked, st.frames ? 100.0 * st.frames_tracked / st.frames : 0.0, st.frames_weak,
+      st.lost_events, st.weak_events, st.relocalisations, st.keyframes, st.map_points);
   if (st.maps_started > 0)
     std::printf("atlas: %d maps started after losses, %zu merged, %d maps now; the longest has %zu frames\n",
                 st.maps_started, st.loop.maps_merged, st.maps, s.longest_map_frames);
@@ -61,8 +62,7 @@ void printSummary(const RunSummary& s) {
                                       : "");
     else if (g.new_map_after_s)
       how = fmt::format("not relocalised; a new map {:.2f} s after it came back", *g.new_map_after_s);
-    else if (g.first_stamp_after)
-      how = "not relocalised";
+    else if (g.first_stamp_after) how = "not relocalised";
     std::printf("kidnap %g:%g: %s\n", g.gap.start_s, g.gap.duration_s, how.c_str());
   }
   if (s.map_loaded)
@@ -71,15 +71,17 @@ void printSummary(const RunSummary& s) {
   if (s.map_saved)
     std::printf("map saved to %s: %zu keyframes, %zu points, %.1f MB in %.0f ms\n", s.map_saved->file.c_str(),
                 s.map_saved->keyframes, s.map_saved->points, s.map_saved->bytes / 1e6, s.map_saved->ms);
-  std::printf("time per frame: extraction %.1f ms, tracking %.1f ms, both %.1f ms, whole frame %.1f ms (medians); "
-              "%.1f s for a %.1f s sequence (%.2fx real time); peak memory %.0f MB\n",
-              s.extraction.median, s.tracking.median, s.extraction_tracking.median, s.frame.median, s.wall_s,
-              s.sequence_s, s.wall_s > 0 ? s.sequence_s / s.wall_s : 0.0, s.peak_memory_mb);
+  std::printf(
+      "time per frame: extraction %.1f ms, tracking %.1f ms, both %.1f ms, whole frame %.1f ms (medians); "
+      "%.1f s for a %.1f s sequence (%.2fx real time); peak memory %.0f MB\n",
+      s.extraction.median, s.tracking.median, s.extraction_tracking.median, s.frame.median, s.wall_s, s.sequence_s,
+      s.wall_s > 0 ? s.sequence_s / s.wall_s : 0.0, s.peak_memory_mb);
   if (s.removal && s.removal->dynamic > 0)
-    std::printf("dynamic removal (%s): %.1f %% of keypoints on people removed; removed per frame %.1f by regions, "
-                "%.1f by the epipolar check, %.1f by the reprojection check\n",
-                s.detector_source.c_str(), 100.0 * s.removal->dynamic_removed / s.removal->dynamic,
-                s.mean_removed_step1, s.mean_removed_step2, s.mean_removed_step2b);
+    std::printf(
+        "dynamic removal (%s): %.1f %% of keypoints on people removed; removed per frame %.1f by regions, "
+        "%.1f by the epipolar check, %.1f by the reprojection check\n",
+        s.detector_source.c_str(), 100.0 * s.removal->dynamic_removed / s.removal->dynamic, s.mean_removed_step1,
+        s.mean_removed_step2, s.mean_removed_step2b);
   if (!s.modes.empty())
     std::printf("lines (%s): Point-Line mode in %.1f %% of frames; lines %.2f ms per frame on average\n",
                 s.line_use.c_str(), 100.0 * s.point_line_frames / s.modes.size(), s.lines_ms_per_frame);

@@ -22,7 +22,7 @@ struct RunOptions {
   std::filesystem::path settings;      // YAML; overrides camera
   std::string preset = "default";      // a method preset (settings/method_presets.hpp), applied over the settings
   bool deterministic = false;
-  std::size_t max_frames = 0;          // 0: all
+  std::size_t max_frames = 0;  // 0: all
   // Frames not given to the system (seconds since the first frame): the camera is "kidnapped" and reappears
   // elsewhere (docs/slam.md). Without: the gaps the sim cut, from the dataset's meta.json, are evaluated.
   std::vector<FrameGap> kidnaps;
@@ -32,7 +32,7 @@ struct RunOptions {
   bool no_dynamic = false;
   std::filesystem::path detections;
   std::filesystem::path model;
-  std::string backend;                 // empty: settings / auto
+  std::string backend;  // empty: settings / auto
   bool asynchronous = false, segmentation = false, no_epipolar = false;
   bool no_loop = false, loop = false;  // loop closing off / on whatever the settings say
   bool no_vocabulary = false;          // no bag of words: brute-force relocalisation, no loop closing
@@ -41,7 +41,7 @@ struct RunOptions {
   // The map as PLY (OUT/map.ply is always written), a dense cloud from the keyframes, every frame's dynamic mask.
   std::filesystem::path export_map, export_dense;
   double dense_voxel_m = 0.01;
-  bool save_masks = false;             // OUT/masks/NAME.png, named like the rgb image
+  bool save_masks = false;  // OUT/masks/NAME.png, named like the rgb image
   // Map files (docs/slam.md "Map files"): written after the run (an interrupted one too); a map to start from, and
   // tracking only against it (needs load_map).
   std::filesystem::path save_map, load_map;
@@ -98,8 +98,8 @@ struct RunSummary {
   std::string line_use;
   std::vector<FrameModeRecord> modes;
   std::size_t point_line_frames = 0;
-  double lines_ms_per_frame = 0;     // mean over all frames
-  Timing lines_ms_point_line;        // over Point-Line frames
+  double lines_ms_per_frame = 0;  // mean over all frames
+  Timing lines_ms_point_line;     // over Point-Line frames
   double lines_per_pl_frame = 0, lines_3d_per_pl_frame = 0, line_inliers_per_pl_frame = 0;
   double lines_removed_regions_per_pl_frame = 0, lines_removed_epipolar_per_pl_frame = 0;
   std::optional<LineRemovalQuality> line_removal;

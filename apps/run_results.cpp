@@ -54,13 +54,13 @@ Json dynamicJson(const SystemSettings& settings, const RunSummary& s) {
          {"map_points_culled_dynamic", s.stats.dynamic_points_culled}};
   if (s.removal) {
     const auto& q = *s.removal;
-    j["removal_quality"] = {{"keypoints", q.keypoints},
-                            {"dynamic_keypoints", q.dynamic},
-                            {"recall", share(q.dynamic_removed, q.dynamic)},
-                            {"false_removal_share_regions", share(q.removed_step1_static, q.removed_step1)},
-                            {"false_removal_share_epipolar", share(q.removed_step2_static, q.removed_step2)},
-                            {"static_removed_share",
-                             share(q.removed_step1_static + q.removed_step2_static, q.keypoints - q.dynamic)}};
+    j["removal_quality"] = {
+        {"keypoints", q.keypoints},
+        {"dynamic_keypoints", q.dynamic},
+        {"recall", share(q.dynamic_removed, q.dynamic)},
+        {"false_removal_share_regions", share(q.removed_step1_static, q.removed_step1)},
+        {"false_removal_share_epipolar", share(q.removed_step2_static, q.removed_step2)},
+        {"static_removed_share", share(q.removed_step1_static + q.removed_step2_static, q.keypoints - q.dynamic)}};
   }
   return j;
 }
@@ -96,7 +96,7 @@ Json linesJson(const SystemSettings& settings, const RunSummary& s) {
 
 Json mapFileJson(const SystemSettings& settings, const RunSummary& s) {
   auto entry = [](const MapFileInfo& m, const char* ms_key) {
-    return Json{{"file", m.file.string()}, {"bytes", m.bytes},   {ms_key, m.ms},
+    return Json{{"file", m.file.string()},  {"bytes", m.bytes},   {ms_key, m.ms},
                 {"keyframes", m.keyframes}, {"points", m.points}, {"lines", m.lines}};
   };
   Json j{{"localization_only", settings.tracking.localization_only}};
@@ -105,9 +105,7 @@ Json mapFileJson(const SystemSettings& settings, const RunSummary& s) {
   return j;
 }
 
-Json ateJson(const AteResult& a) {
-  return {{"pairs", a.stats.count}, {"rmse", a.stats.rmse}, {"std", a.stats.std}};
-}
+Json ateJson(const AteResult& a) { return {{"pairs", a.stats.count}, {"rmse", a.stats.rmse}, {"std", a.stats.std}}; }
 
 Json statsJson(const RunOptions& o, const SystemSettings& settings, const RunInputs& in, const RunSummary& s) {
   const auto& st = s.stats;
@@ -125,34 +123,38 @@ Json statsJson(const RunOptions& o, const SystemSettings& settings, const RunInp
          {"kidnaps", kidnapsJson(s.kidnaps)},
          {"keyframes", st.keyframes},
          {"map_points", st.map_points},
-         {"time_ms", {{"extraction", timingJson(s.extraction)},
-                      {"tracking", timingJson(s.tracking)},
-                      {"extraction_plus_tracking", timingJson(s.extraction_tracking)},
-                      {"frame", timingJson(s.frame)}}},
+         {"time_ms",
+          {{"extraction", timingJson(s.extraction)},
+           {"tracking", timingJson(s.tracking)},
+           {"extraction_plus_tracking", timingJson(s.extraction_tracking)},
+           {"frame", timingJson(s.frame)}}},
          {"wall_s", s.wall_s},
          {"sequence_s", s.sequence_s},
          {"peak_memory_mb", s.peak_memory_mb},
-         {"mapping", {{"keyframes_processed", st.mapping.keyframes_processed},
-                      {"points_created", st.mapping.points_created},
-                      {"points_culled", st.mapping.points_culled},
-                      {"points_fused", st.mapping.points_fused},
-                      {"keyframes_culled", st.mapping.keyframes_culled},
-                      {"local_ba_runs", st.mapping.ba_runs},
-                      {"local_ba_aborted", st.mapping.ba_aborted}}},
-         {"loop", {{"enabled", settings.loop.enabled},
-                   {"candidates", st.loop.candidates},
-                   {"rejected", st.loop.rejected},
-                   {"loops_closed", st.loop.loops_closed},
-                   {"loop_keyframe_stamps", st.loop.loops},
-                   {"global_ba_runs", st.loop.global_ba_runs},
-                   {"global_ba_aborted", st.loop.global_ba_aborted},
-                   {"global_ba_ms", st.loop.global_ba_ms}}},
-         {"atlas", {{"maps", st.maps},
-                    {"maps_started", st.maps_started},
-                    {"maps_merged", st.loop.maps_merged},
-                    {"merge_keyframe_stamps", st.loop.merges},
-                    {"longest_map", s.longest_map},
-                    {"longest_map_frames", s.longest_map_frames}}},
+         {"mapping",
+          {{"keyframes_processed", st.mapping.keyframes_processed},
+           {"points_created", st.mapping.points_created},
+           {"points_culled", st.mapping.points_culled},
+           {"points_fused", st.mapping.points_fused},
+           {"keyframes_culled", st.mapping.keyframes_culled},
+           {"local_ba_runs", st.mapping.ba_runs},
+           {"local_ba_aborted", st.mapping.ba_aborted}}},
+         {"loop",
+          {{"enabled", settings.loop.enabled},
+           {"candidates", st.loop.candidates},
+           {"rejected", st.loop.rejected},
+           {"loops_closed", st.loop.loops_closed},
+           {"loop_keyframe_stamps", st.loop.loops},
+           {"global_ba_runs", st.loop.global_ba_runs},
+           {"global_ba_aborted", st.loop.global_ba_aborted},
+           {"global_ba_ms", st.loop.global_ba_ms}}},
+         {"atlas",
+          {{"maps", st.maps},
+           {"maps_started", st.maps_started},
+           {"maps_merged", st.loop.maps_merged},
+           {"merge_keyframe_stamps", st.loop.merges},
+           {"longest_map", s.longest_map},
+           {"longest_map_frames", s.longest_map_frames}}},
          {"deterministic", o.deterministic},
          {"preset", o.preset},
          {"dynamic", dynamicJson(settings, s)},
@@ -165,8 +167,10 @@ Json statsJson(const RunOptions& o, const SystemSettings& settings, const RunInp
   if (s.ate) j["ate"] = ateJson(*s.ate);
   if (s.ate_longest_map) j["ate_longest_map"] = ateJson(*s.ate_longest_map);
   if (s.rpe)
-    j["rpe"] = {{"pairs", s.rpe->translation.count}, {"trans_rmse", s.rpe->translation.rmse},
-                {"trans_std", s.rpe->translation.std}, {"rot_rmse", s.rpe->rotation_deg.rmse}};
+    j["rpe"] = {{"pairs", s.rpe->translation.count},
+                {"trans_rmse", s.rpe->translation.rmse},
+                {"trans_std", s.rpe->translation.std},
+                {"rot_rmse", s.rpe->rotation_deg.rmse}};
   return j;
 }
 

@@ -67,7 +67,7 @@ RunSetup applyRunOptions(SystemSettings settings, const RunOptions& o) {
   RunSetup r;
   r.settings = std::move(settings);
   SystemSettings& s = r.settings;
-  applyMethodPreset(s, o.preset);  // before the flags: --lines, --no-dynamic ... change a preset too
+  applyMethodPreset(s, o.preset);               // before the flags: --lines, --no-dynamic ... change a preset too
   if (o.deterministic) s.deterministic = true;  // the flag adds to the file's `deterministic:`
   if (!o.lines.empty()) s.line_use = parseLineUse(o.lines);
   // The shipped vocabulary unless the settings name one (System warns and falls back if it is missing).

@@ -10,12 +10,12 @@ namespace ilslam::cli {
 
 struct RunSetup {
   SystemSettings settings;
-  std::string detector_source;            // stats.json dynamic.detector: none, file or the model's file name
-  std::filesystem::path detections;       // detector_source "file": the detections file
+  std::string detector_source;       // stats.json dynamic.detector: none, file or the model's file name
+  std::filesystem::path detections;  // detector_source "file": the detections file
   // Dynamic removal without --model, --detections or a model in the settings: the shared model looked for and
   // not found (the run goes on without the detector).
   std::filesystem::path model_not_found;
-  std::filesystem::path masks;            // the sim's masks of people, to score the removal (empty: none)
+  std::filesystem::path masks;  // the sim's masks of people, to score the removal (empty: none)
 };
 
 // The options over `settings` (the dataset's): the method preset, then the flags (they change a preset too), then

@@ -48,19 +48,25 @@ void BM_RegionMask(benchmark::State& state) {
   DynamicSettings s;
   const cv::Mat no_depth;
   const bool by_depth = state.range(0) != 0;
-  for (auto _ : state) benchmark::DoNotOptimize(dynamicRegionMask(dets, depth.size(), s, by_depth ? depth : no_depth).data);
+  for (auto _ : state)
+    benchmark::DoNotOptimize(dynamicRegionMask(dets, depth.size(), s, by_depth ? depth : no_depth).data);
 }
 
 }  // namespace
 
 BENCHMARK_CAPTURE(BM_Yolo, ort_320, std::string("onnxruntime"), std::string("yolov8n_deq_fp32_320.onnx"))
-    ->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Yolo, ort_640, std::string("onnxruntime"), std::string("yolov8n_deq_fp32_640.onnx"))
-    ->Arg(2)->Unit(benchmark::kMillisecond);
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Yolo, opencv_320, std::string("opencv"), std::string("yolov8n_deq_fp32_320.onnx"))
-    ->Arg(1)->Unit(benchmark::kMillisecond);
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Yolo, ort_seg_320, std::string("onnxruntime"), std::string("yolov8n-seg_deq_fp32_320.onnx"))
-    ->Arg(1)->Unit(benchmark::kMillisecond);
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
 
 BENCHMARK(BM_RegionMask)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 

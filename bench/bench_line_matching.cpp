@@ -10,8 +10,8 @@
 #include <chrono>
 #include <cstdio>
 
-#include "ilslam/pose.hpp"
 #include "feature/line_extractor.hpp"
+#include "ilslam/pose.hpp"
 #include "io/trajectory_io.hpp"
 #include "io/tum_dataset.hpp"
 #include "match/line_matcher.hpp"
@@ -48,7 +48,8 @@ cv::Mat lbdDescriptors(const cv::Mat& gray, const std::vector<LineFeature>& line
   bd->compute(gray, kls, desc);
   // compute() may drop lines; keep rows aligned with our lines (a dropped line gets an all-zero row).
   cv::Mat aligned(static_cast<int>(lines.size()), 32, CV_8U, cv::Scalar(0));
-  for (int r = 0; r < desc.rows && r < static_cast<int>(kls.size()); ++r) desc.row(r).copyTo(aligned.row(kls[r].class_id));
+  for (int r = 0; r < desc.rows && r < static_cast<int>(kls.size()); ++r)
+    desc.row(r).copyTo(aligned.row(kls[r].class_id));
   return aligned;
 }
 
@@ -107,7 +108,8 @@ int main(int argc, char** argv) {
         ++t.checkable;
         const Eigen::Vector2d ps = cam.project(T_ba * la[k].Pc_s), pe = cam.project(T_ba * la[k].Pc_e);
         const LineFeature& o = lb[m[k]];
-        const cv::Point2f s(static_cast<float>(ps.x()), static_cast<float>(ps.y())), e(static_cast<float>(pe.x()), static_cast<float>(pe.y()));
+        const cv::Point2f s(static_cast<float>(ps.x()), static_cast<float>(ps.y())),
+            e(static_cast<float>(pe.x()), static_cast<float>(pe.y()));
         const double ang = angleDifference(std::atan2(e.y - s.y, e.x - s.x), o.angle);
         t.correct += distanceToLine(s, o.s, o.e) < 3.0 && distanceToLine(e, o.s, o.e) < 3.0 && ang < 5.0 * CV_PI / 180;
       }
@@ -125,7 +127,8 @@ int main(int argc, char** argv) {
   std::printf("%s: %zu frame pairs %d frames apart\n", dir.filename().c_str(), n_pairs, gap);
   std::printf("LSD full resolution %.1f ms, %.0f lines >= %.0f px; half resolution %.1f ms, %.0f lines (per frame)\n",
               lsd_full_ms / n, lines_full / n, ls.min_length_px, lsd_half_ms / n, lines_half / n);
-  for (const auto& [name, t] : {std::pair<const char*, Tally>{"ours (length, angle, response)", ours}, {"LBD (OpenCV contrib)", lbd}})
+  for (const auto& [name, t] :
+       {std::pair<const char*, Tally>{"ours (length, angle, response)", ours}, {"LBD (OpenCV contrib)", lbd}})
     std::printf("%-32s %.1f matches per pair, precision %.1f %% (%zu of %zu checkable), %.2f ms per pair\n", name,
                 t.matches / n, t.checkable ? 100.0 * t.correct / t.checkable : 0.0, t.correct, t.checkable, t.ms / n);
   return 0;

@@ -68,7 +68,8 @@ int main(int argc, char** argv) {
         success_ms.push_back(out.tracking_ms);
         first += k == 0;
         ++within_three;
-        if (mapped.count(q + k)) error_mm.push_back(1000 * (out.T_wc.translation() - mapped[q + k].translation()).norm());
+        if (mapped.count(q + k))
+          error_mm.push_back(1000 * (out.T_wc.translation() - mapped[q + k].translation()).norm());
         break;
       }
     }

@@ -42,8 +42,8 @@ inline const std::filesystem::path& workDir() {
 
 inline std::filesystem::path writeInput(const std::string& name, const uint8_t* data, size_t size) {
   const auto p = workDir() / name;
-  std::ofstream(p, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data),
-                                                              static_cast<std::streamsize>(size));
+  std::ofstream(p, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return p;
 }
 

@@ -1,8 +1,8 @@
 // SystemImpl::mapSnapshot and the keypoint colours it shows: kept apart from system.cpp, which is about tracking.
 #include <algorithm>
 
-#include "system_impl.hpp"
 #include "map/keypoint_colours.hpp"
+#include "system_impl.hpp"
 
 namespace ilslam {
 
@@ -13,7 +13,8 @@ std::vector<cv::Vec3b> keypointColours(const std::vector<cv::KeyPoint>& raw, con
   colours.reserve(raw.size());
   for (std::size_t i = 0; i < raw.size(); ++i) {
     if (!keep[i]) continue;
-    const int x = std::clamp(cvRound(raw[i].pt.x), 0, image.cols - 1), y = std::clamp(cvRound(raw[i].pt.y), 0, image.rows - 1);
+    const int x = std::clamp(cvRound(raw[i].pt.x), 0, image.cols - 1),
+              y = std::clamp(cvRound(raw[i].pt.y), 0, image.rows - 1);
     if (image.channels() == 3) {
       colours.push_back(image.at<cv::Vec3b>(y, x));
     } else {

@@ -47,7 +47,9 @@ SensorModel makeSensor(const SystemSettings& s, const OrbExtractor& orb) {
   m.log_scale_factor = std::log(s.orb.scale_factor);
   m.min_x = 0, m.max_x = s.camera.width, m.min_y = 0, m.max_y = s.camera.height;
   if (s.camera.distorted()) {  // bounds of the undistorted image
-    std::vector<cv::Point2f> corners{{0, 0}, {float(s.camera.width), 0}, {0, float(s.camera.height)},
+    std::vector<cv::Point2f> corners{{0, 0},
+                                     {float(s.camera.width), 0},
+                                     {0, float(s.camera.height)},
                                      {float(s.camera.width), float(s.camera.height)}},
         und;
     cv::undistortPoints(corners, und, s.camera.cameraMatrix(), s.camera.distortionCoeffs(), cv::noArray(),
@@ -60,8 +62,7 @@ SensorModel makeSensor(const SystemSettings& s, const OrbExtractor& orb) {
 
 }  // namespace
 
-SystemImpl::SystemImpl(const SystemSettings& settings)
-    : settings_(settings), frame_filter_(settings_) {
+SystemImpl::SystemImpl(const SystemSettings& settings) : settings_(settings), frame_filter_(settings_) {
   settings_.camera.validate();
   sensor_ = makeSensor(settings_, frame_filter_.orb());
   map_ = std::make_unique<Map>();
@@ -69,12 +70,14 @@ SystemImpl::SystemImpl(const SystemSettings& settings)
   settings_.mapping.line_optimisation = settings_.line_optimisation;
   settings_.loop.line_optimisation = settings_.line_optimisation;
   mapper_ = std::make_unique<LocalMapper>(*map_, settings_.mapping, !settings_.deterministic);
-  tracker_ = std::make_unique<Tracker>(*map_, *mapper_, settings_.tracking, settings_.lines, settings_.line_optimisation);
+  tracker_ =
+      std::make_unique<Tracker>(*map_, *mapper_, settings_.tracking, settings_.lines, settings_.line_optimisation);
   loadVocabulary();
   if (!settings_.load_map.empty()) loadMap(settings_.load_map);
   else if (settings_.tracking.localization_only)
-    throw std::invalid_argument("tracking.localization_only needs a map to localise in: set load_map (ilslam run "
-                                "--load-map FILE)");
+    throw std::invalid_argument(
+        "tracking.localization_only needs a map to localise in: set load_map (ilslam run "
+        "--load-map FILE)");
   if (settings_.dynamic.enabled && !settings_.detector.model.empty()) {
     YoloSettings y;
     y.model = settings_.detector.model;
@@ -103,7 +106,8 @@ std::uint64_t vocabularyFingerprint(const Vocabulary& v) {
   feed(static_cast<std::uint64_t>(v.branching()));
   feed(static_cast<std::uint64_t>(v.levels()));
   feed(v.wordCount());
-  for (std::size_t w = 0; w < v.wordCount(); ++w) feed(std::bit_cast<std::uint64_t>(v.wordWeight(static_cast<WordId>(w))));
+  for (std::size_t w = 0; w < v.wordCount(); ++w)
+    feed(std::bit_cast<std::uint64_t>(v.wordWeight(static_cast<WordId>(w))));
   return h;
 }
 }  // namespace
@@ -128,11 +132,12 @@ void SystemImpl::loadMap(const std::filesystem::path& file) {
   const auto t0 = std::chrono::steady_clock::now();
   // Tracking starts in a loaded map by relocalising, which finds the map's keyframes through their bags of words.
   if (!vocabulary_)
-    throw InputError(file, 0, settings_.vocabulary.empty()
-                                  ? "loading a map needs the bag-of-words vocabulary (relocalisation finds the map's "
-                                    "keyframes through it), and none is set (settings: vocabulary)"
-                                  : "loading a map needs the bag-of-words vocabulary, and " +
-                                        settings_.vocabulary.string() + " is missing");
+    throw InputError(
+        file, 0,
+        settings_.vocabulary.empty()
+            ? "loading a map needs the bag-of-words vocabulary (relocalisation finds the map's "
+              "keyframes through it), and none is set (settings: vocabulary)"
+            : "loading a map needs the bag-of-words vocabulary, and " + settings_.vocabulary.string() + " is missing");
   MapFileInfo info = loadMapFile(file, *map_, &sensor_, mapFileHeader(),
                                  [this](const cv::Mat& d, BowVector& bow, FeatureVector& features) {
                                    vocabulary_->transform(d, bow, features, kDirectIndexLevel);
@@ -162,8 +167,10 @@ void SystemImpl::loadVocabulary() {
   std::error_code ec;
   if (file.empty() || !std::filesystem::is_regular_file(file, ec)) {
     const std::string why = file.empty() ? "no vocabulary given" : file.string() + ": no such vocabulary file";
-    const std::string what = fmt::format("{}: relocalisation matches descriptors against {} keyframes instead of "
-                                         "bag-of-words candidates", why, settings_.tracking.relocalisation_candidates);
+    const std::string what = fmt::format(
+        "{}: relocalisation matches descriptors against {} keyframes instead of "
+        "bag-of-words candidates",
+        why, settings_.tracking.relocalisation_candidates);
     if (file.empty()) spdlog::info("{}", what);
     else spdlog::warn("{}", what);
     return;
@@ -173,8 +180,8 @@ void SystemImpl::loadVocabulary() {
   tracker_->setPlaceRecognition(vocabulary_.get(), &keyframe_database_);
   mapper_->setKeyFrameDatabase(&keyframe_database_);
   if (settings_.loop.enabled) {
-    loop_closer_ = std::make_unique<LoopCloser>(*map_, *mapper_, keyframe_database_, settings_.loop,
-                                                !settings_.deterministic);
+    loop_closer_ =
+        std::make_unique<LoopCloser>(*map_, *mapper_, keyframe_database_, settings_.loop, !settings_.deterministic);
     mapper_->setProcessedSink([closer = loop_closer_.get()](const KeyFramePtr& kf) { closer->insertKeyFrame(kf); });
   }
   spdlog::debug("vocabulary {}: {} words, loaded in {:.0f} ms", file.string(), vocabulary_->wordCount(), msSince(t0));
@@ -213,8 +220,8 @@ TrackOutput SystemImpl::track(const cv::Mat& bgr, const cv::Mat& depth, double t
   if (shut_down_) throw std::logic_error("System::track called after shutdown()");
   if (bgr.empty() || depth.empty()) throw std::invalid_argument("System::track: empty colour or depth image");
   if (bgr.size() != depth.size() || depth.type() != CV_32FC1)
-    throw std::invalid_argument(fmt::format("System::track: depth must be CV_32F of the colour image's size ({}x{})",
-                                            bgr.cols, bgr.rows));
+    throw std::invalid_argument(
+        fmt::format("System::track: depth must be CV_32F of the colour image's size ({}x{})", bgr.cols, bgr.rows));
   if (bgr.cols != settings_.camera.width || bgr.rows != settings_.camera.height)
     throw std::invalid_argument(fmt::format("System::track: image is {}x{} but the camera is {}x{}", bgr.cols, bgr.rows,
                                             settings_.camera.width, settings_.camera.height));
@@ -258,8 +265,7 @@ TrackOutput SystemImpl::track(const cv::Mat& bgr, const cv::Mat& depth, double t
     regions.extra_margin_px = settings_.detector.async_margin_px;  // an earlier frame's: people have moved since
   }
   // Asynchronous detections are older already.
-  regions.one_frame_late =
-      settings_.detector.previous_frame && (input.detections || !settings_.detector.asynchronous);
+  regions.one_frame_late = settings_.detector.previous_frame && (input.detections || !settings_.detector.asynchronous);
   std::optional<RigidMotion> prior;  // constant velocity: tracking's own motion model
   if (tracker_->velocity()) prior = rigidMotionOf(*tracker_->velocity());
 
@@ -272,7 +278,7 @@ TrackOutput SystemImpl::track(const cv::Mat& bgr, const cv::Mat& depth, double t
   frame->quality = out.quality.score;
   frame->setLines(filtered.lines);
   frame->colours = keypointColours(filtered.keypoints, filtered.keep, bgr);  // map points made here take this colour
-  if (settings_.keyframe_image_step > 0 && bgr.channels() == 3) {  // read only within this track() call
+  if (settings_.keyframe_image_step > 0 && bgr.channels() == 3) {            // read only within this track() call
     frame->colour_image = bgr;
     frame->keyframe_image_step = settings_.keyframe_image_step;
   }
@@ -280,8 +286,8 @@ TrackOutput SystemImpl::track(const cv::Mat& bgr, const cv::Mat& depth, double t
   t0 = std::chrono::steady_clock::now();
   // The map is not started on a frame whose points no geometric check has seen (the very first one): whatever
   // moves there that the detector missed would become map points and drag the next poses along with it.
-  const bool wait_for_check = dyn.enabled && dyn.epipolar && !filtered.had_previous_frame &&
-                              tracker_->state() == TrackingState::NotInitialized;
+  const bool wait_for_check =
+      dyn.enabled && dyn.epipolar && !filtered.had_previous_frame && tracker_->state() == TrackingState::NotInitialized;
   Tracker::Result r;
   if (!wait_for_check) r = tracker_->track(std::move(frame));
   else ++frames_before_map_;
@@ -355,7 +361,7 @@ SystemStats SystemImpl::stats() const {
   if (loop_closer_) s.loop = loop_closer_->stats();
   s.dynamic_points_culled = static_cast<int>(s.mapping.points_culled_dynamic);
   s.maps_started = tracker_->mapsStarted();
-  s.maps = tracker_->state() == TrackingState::NotInitialized ? 0 : 1 + s.maps_started - int(s.loop.maps_merged);
+  s.maps = static_cast<int>(map_->atlasMapCount());
   return s;
 }
 

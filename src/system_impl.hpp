@@ -78,10 +78,10 @@ class SystemImpl {
   std::unique_ptr<Tracker> tracker_;
   std::unique_ptr<LoopCloser> loop_closer_;  // null unless loop.enabled and a vocabulary; after mapper_ (uses it)
   std::uint64_t next_frame_id_ = 0;
-  std::size_t frames_before_map_ = 0;  // frames not tracked while the map waited for a checked frame
+  std::size_t frames_before_map_ = 0;   // frames not tracked while the map waited for a checked frame
   std::atomic<bool> shut_down_{false};  // read by prefetchDetection, which may run on another thread
   using DetectionResult = std::pair<std::vector<Detection>, double>;  // detections, milliseconds of inference
-  DetectionResult runDetector(const cv::Mat& bgr);  // one inference at a time (detector_mutex_)
+  DetectionResult runDetector(const cv::Mat& bgr);                    // one inference at a time (detector_mutex_)
   std::unique_ptr<YoloV8Detector> detector_;
   std::mutex detector_mutex_;
   std::future<DetectionResult> pending_;  // asynchronous detection in flight

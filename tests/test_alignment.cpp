@@ -36,7 +36,7 @@ Eigen::Isometry3d someTransform() {
 TEST(Statistics, FollowsNumpyDefinitions) {
   const auto s = summarize({1, 2, 3, 4});
   EXPECT_DOUBLE_EQ(s.mean, 2.5);
-  EXPECT_DOUBLE_EQ(s.median, 2.5);  // mean of the two middle values
+  EXPECT_DOUBLE_EQ(s.median, 2.5);           // mean of the two middle values
   EXPECT_DOUBLE_EQ(s.std, std::sqrt(1.25));  // population std
   EXPECT_DOUBLE_EQ(s.rmse, std::sqrt(7.5));
   EXPECT_DOUBLE_EQ(s.min, 1);

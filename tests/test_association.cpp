@@ -35,8 +35,8 @@ std::vector<std::pair<double, double>> referenceAssociate(std::vector<double> fi
   return matches;
 }
 
-std::vector<std::pair<double, double>> ours(const std::vector<double>& a, const std::vector<double>& b,
-                                            double offset, double max_difference) {
+std::vector<std::pair<double, double>> ours(const std::vector<double>& a, const std::vector<double>& b, double offset,
+                                            double max_difference) {
   std::vector<std::pair<double, double>> out;
   for (auto [i, j] : associateStamps(a, b, {max_difference, offset})) out.emplace_back(a[i], b[j]);
   return out;

@@ -50,13 +50,15 @@ int run(const std::string& args, std::string& out) { return test::runCommand(cli
 ::testing::AssertionResult failsWith(const std::string& args, std::initializer_list<std::string> needles) {
   std::string out;
   const int status = run(args, out);
-  if (status != 1) return ::testing::AssertionFailure() << "status " << status << " (expected 1) for: " << args << "\n" << out;
+  if (status != 1)
+    return ::testing::AssertionFailure() << "status " << status << " (expected 1) for: " << args << "\n" << out;
   const auto at = out.find("error: ");
   if (at == std::string::npos) return ::testing::AssertionFailure() << "no 'error: ' line for: " << args << "\n" << out;
   const std::string line = out.substr(at, out.find('\n', at) - at);
   for (const auto& n : needles)
     if (line.find(n) == std::string::npos)
-      return ::testing::AssertionFailure() << "the error line lacks '" << n << "': " << line << "\n(for: " << args << ")";
+      return ::testing::AssertionFailure()
+             << "the error line lacks '" << n << "': " << line << "\n(for: " << args << ")";
   return ::testing::AssertionSuccess();
 }
 
@@ -115,11 +117,12 @@ const fs::path& simSequence() {
 TEST(BadInput, SimClockWithNanOrInfStampIsAnErrorNotACrash) {
   test::TempDir dir;
   for (const char* stamp : {"nan", "inf"}) {
-    const auto clock = dir.write(std::string("clock_") + stamp + ".txt",
-                                 std::string("1.0 rgb/a.png 1.0 depth/a.png\n") + stamp + " rgb/b.png 1.1 depth/b.png\n");
-    EXPECT_TRUE(failsWith("sim --preset walking_xyz --seconds 0.2 --clock " + q(clock) + " --out " +
-                              q(dir.path() / stamp),
-                          {clock.filename().string() + ":2:", "finite"}));
+    const auto clock =
+        dir.write(std::string("clock_") + stamp + ".txt",
+                  std::string("1.0 rgb/a.png 1.0 depth/a.png\n") + stamp + " rgb/b.png 1.1 depth/b.png\n");
+    EXPECT_TRUE(
+        failsWith("sim --preset walking_xyz --seconds 0.2 --clock " + q(clock) + " --out " + q(dir.path() / stamp),
+                  {clock.filename().string() + ":2:", "finite"}));
   }
 }
 
@@ -159,8 +162,8 @@ TEST(BadInput, SequenceWhoseEveryFrameIsUnreadableFails) {
   rgb16.rgb_type = CV_16UC3;
   mismatch.depth_size = {320, 240};
   wrong_camera.rgb_size = wrong_camera.depth_size = {320, 240};  // fr3 is 640x480
-  for (const Case& c : {Case{"depth8", depth8}, Case{"rgb16", rgb16}, Case{"mismatch", mismatch},
-                        Case{"wrong_camera", wrong_camera}}) {
+  for (const Case& c :
+       {Case{"depth8", depth8}, Case{"rgb16", rgb16}, Case{"mismatch", mismatch}, Case{"wrong_camera", wrong_camera}}) {
     const auto seq = writeSequence(dir, c.name, 3, c.how);
     EXPECT_TRUE(failsWith("run --no-dynamic --dataset " + q(seq) + " --out " + q(dir.path() / "res"),
                           {"none of the 3 frames could be read", "/0.png"}))
@@ -186,11 +189,12 @@ TEST(BadInput, AssociationsWithNanOrInfStampsAreAnErrorWithFileAndLine) {
   test::TempDir dir;
   const auto seq = writeSequence(dir, "seq", 2);
   for (const char* stamp : {"nan", "-inf"}) {
-    const auto assoc = dir.write(std::string("assoc_") + stamp + ".txt", std::string("1000.0 rgb/0.png 1000.0 depth/0.png\n") +
-                                                                           "1000.1 rgb/1.png " + stamp + " depth/1.png\n");
-    EXPECT_TRUE(failsWith("run --no-dynamic --dataset " + q(seq) + " --associations " + q(assoc) + " --out " +
-                              q(dir.path() / "res"),
-                          {assoc.filename().string() + ":2:", "finite"}));
+    const auto assoc =
+        dir.write(std::string("assoc_") + stamp + ".txt", std::string("1000.0 rgb/0.png 1000.0 depth/0.png\n") +
+                                                              "1000.1 rgb/1.png " + stamp + " depth/1.png\n");
+    EXPECT_TRUE(failsWith(
+        "run --no-dynamic --dataset " + q(seq) + " --associations " + q(assoc) + " --out " + q(dir.path() / "res"),
+        {assoc.filename().string() + ":2:", "finite"}));
   }
 }
 
@@ -340,9 +344,13 @@ TEST_F(BadSettings, OrbScaleFactorInf) { EXPECT_TRUE(rejects("orb:\n  scale_fact
 TEST_F(BadSettings, NegativeDetectorConfidence) {
   EXPECT_TRUE(rejects("detector:\n  confidence: -0.5\n", "detector.confidence"));
 }
-TEST_F(BadSettings, DetectorInputSize33) { EXPECT_TRUE(rejects("detector:\n  input_size: 33\n", "detector.input_size")); }
+TEST_F(BadSettings, DetectorInputSize33) {
+  EXPECT_TRUE(rejects("detector:\n  input_size: 33\n", "detector.input_size"));
+}
 TEST_F(BadSettings, CameraWidth1e12) { EXPECT_TRUE(rejects("  width: 1e12\n", "camera.width")); }
-TEST_F(BadSettings, NanValue) { EXPECT_TRUE(rejects("rgbd:\n  virtual_baseline_m: .nan\n", "rgbd.virtual_baseline_m")); }
+TEST_F(BadSettings, NanValue) {
+  EXPECT_TRUE(rejects("rgbd:\n  virtual_baseline_m: .nan\n", "rgbd.virtual_baseline_m"));
+}
 TEST_F(BadSettings, TypoKey) { EXPECT_TRUE(rejects("orb:\n  featurs: 500\n", "orb.featurs")); }
 TEST_F(BadSettings, YamlTypeErrorOfAnOrbSlamKey) {
   EXPECT_TRUE(rejects("ORBextractor.nLevels: eight\n", "ORBextractor.nLevels"));
@@ -350,8 +358,9 @@ TEST_F(BadSettings, YamlTypeErrorOfAnOrbSlamKey) {
 TEST_F(BadSettings, CameraNameThatIsAMap) { EXPECT_TRUE(rejects("  name: {a: 1}\n", "camera.name")); }
 TEST_F(BadSettings, ScalarClassesMeanThatOneClassOrAnError) {
   // `classes: person` iterated as a sequence was empty, i.e. "every class". Either reading is fine but that one.
-  const auto file = dir_.write("classes.yaml", "camera:\n  fx: 535.4\n  fy: 539.2\n  cx: 320.1\n  cy: 247.6\n"
-                                               "dynamic:\n  classes: person\n");
+  const auto file = dir_.write("classes.yaml",
+                               "camera:\n  fx: 535.4\n  fy: 539.2\n  cx: 320.1\n  cy: 247.6\n"
+                               "dynamic:\n  classes: person\n");
   std::string out;
   const int status = run("run --no-dynamic --dataset " + q(simSequence()) + " --settings " + q(file) +
                              " --max-frames 2 --out " + q(dir_.path() / "res"),
@@ -429,9 +438,8 @@ TEST(BadInput, AssociateWithAHugeMaxDifferenceIsNotQuadratic) {
   const auto fa = dir.write("a.txt", a), fb = dir.write("b.txt", b);
   const auto t0 = std::chrono::steady_clock::now();
   std::string out;
-  ASSERT_EQ(test::runCommand("timeout 120 " + cli() + " associate " + q(fa) + " " + q(fb) +
-                                 " --max-difference 1e9 | wc -l",
-                             out),
+  ASSERT_EQ(test::runCommand(
+                "timeout 120 " + cli() + " associate " + q(fa) + " " + q(fb) + " --max-difference 1e9 | wc -l", out),
             0);
   EXPECT_EQ(std::stoi(out), 100000);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 60.0);
@@ -496,8 +504,8 @@ TEST(BadInput, FailingDetectionSourcesAreClearErrors) {
   EXPECT_TRUE(failsWith("run --dataset " + q(seq) + " --detections " + q(dets) + " --out " + q(dir.path() / "r"),
                         {"dets.txt:2:"}));
   const auto junk = dir.write("junk.onnx", "this is not a model");
-  EXPECT_TRUE(failsWith("run --dataset " + q(seq) + " --model " + q(junk) + " --out " + q(dir.path() / "r"),
-                        {"junk.onnx"}));
+  EXPECT_TRUE(
+      failsWith("run --dataset " + q(seq) + " --model " + q(junk) + " --out " + q(dir.path() / "r"), {"junk.onnx"}));
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -507,9 +515,9 @@ TEST(BadInput, FailingDetectionSourcesAreClearErrors) {
 namespace {
 
 struct Interrupted {
-  int status = -1;       // exit status, -1 when it did not exit normally
-  int term_signal = 0;   // the signal that killed it, 0 when it exited
-  double stop_s = 1e9;   // from the signal to the exit
+  int status = -1;      // exit status, -1 when it did not exit normally
+  int term_signal = 0;  // the signal that killed it, 0 when it exited
+  double stop_s = 1e9;  // from the signal to the exit
   std::string log;
 };
 
@@ -573,7 +581,8 @@ TEST(Interruption, SigintOrSigtermStopsARunWithinASecondAndWritesPartialResults)
     const Trajectory camera = readTrajectory(res / "CameraTrajectory.txt");
     EXPECT_GT(camera.size(), 0u);
     EXPECT_EQ(camera.size(), j["frames_tracked"].get<std::size_t>());
-    for (const char* f : {"KeyFrameTrajectory.txt", "modes.txt", "settings.yaml"}) EXPECT_TRUE(fs::exists(res / f)) << f;
+    for (const char* f : {"KeyFrameTrajectory.txt", "modes.txt", "settings.yaml"})
+      EXPECT_TRUE(fs::exists(res / f)) << f;
     for (const auto& e : fs::directory_iterator(res))
       EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << "left behind: " << e.path();
   }
@@ -655,12 +664,12 @@ TEST(Stress, OddFramesAreTrackedOrRejectedWithoutCrashing) {
     cv::Mat bgr, depth;
     double t;
   };
-  const std::vector<Step> steps{
-      {wallImage(0), depth, 1.00},     {wallImage(1), depth, 1.033},   {black, depth, 1.066},
-      {white, depth, 1.10},            {wallImage(2), no_depth, 1.133}, {wallImage(3), depth, 1.133},  // repeated
-      {wallImage(4), depth, 1.05},     // earlier than the last
-      {wallImage(5), nan_depth, 1.20}, {wallImage(6), depth, 1.233},   {black, no_depth, 1.266},
-      {wallImage(7), depth, 1.30}};
+  const std::vector<Step> steps{{wallImage(0), depth, 1.00},     {wallImage(1), depth, 1.033},
+                                {black, depth, 1.066},           {white, depth, 1.10},
+                                {wallImage(2), no_depth, 1.133}, {wallImage(3), depth, 1.133},  // repeated
+                                {wallImage(4), depth, 1.05},                                    // earlier than the last
+                                {wallImage(5), nan_depth, 1.20}, {wallImage(6), depth, 1.233},
+                                {black, no_depth, 1.266},        {wallImage(7), depth, 1.30}};
   for (std::size_t k = 0; k < steps.size(); ++k) {
     TrackOutput out;
     EXPECT_NO_THROW(out = system.track(steps[k].bgr, steps[k].depth, steps[k].t)) << "step " << k;

@@ -19,8 +19,12 @@ using namespace ilslam::bench;
 namespace {
 
 nlohmann::json stats(double ate, double ate_std, double rpe, double point_line = 0, int tracked = 100) {
-  return {{"frames", 100},        {"frames_tracked", tracked}, {"partial", false}, {"lost_events", 0},
-          {"wall_s", 10.0},       {"ate", {{"rmse", ate}, {"std", ate_std}}},
+  return {{"frames", 100},
+          {"frames_tracked", tracked},
+          {"partial", false},
+          {"lost_events", 0},
+          {"wall_s", 10.0},
+          {"ate", {{"rmse", ate}, {"std", ate_std}}},
           {"rpe", {{"trans_rmse", rpe}, {"trans_std", rpe / 2}, {"rot_rmse", 0.5}}},
           {"lines", {{"point_line_share", point_line}, {"time_ms_per_frame", 1.0}}},
           {"time_ms", {{"frame", {{"median", 30.0}}}}}};
@@ -58,10 +62,14 @@ TEST(BenchTables, MediansSpreadsAndTheImprovementOverTheBaseline) {
   s.methods = {builtInMethod("orbslam3"), builtInMethod("aware"), builtInMethod("o3l")};
   BenchResult r;
   // orbslam3: 0.2, 0.4, 0.3 -> median 0.3; aware: 0.012, 0.010, a failed run -> median 0.011 of two
-  r.cells = {cell("seq", "orbslam3", 1, stats(0.2, 0.1, 0.02)), cell("seq", "orbslam3", 2, stats(0.4, 0.2, 0.04)),
-             cell("seq", "orbslam3", 3, stats(0.3, 0.15, 0.03)), cell("seq", "aware", 1, stats(0.012, 0.006, 0.01, 0.5)),
-             cell("seq", "aware", 2, stats(0.010, 0.004, 0.02, 0.7, 90)), cell("seq", "aware", 3, nullptr),
-             cell("seq", "o3l", 1, stats(0.25, 0.1, 0.01, 1.0)), cell("seq", "o3l", 2, stats(0.25, 0.1, 0.01, 1.0)),
+  r.cells = {cell("seq", "orbslam3", 1, stats(0.2, 0.1, 0.02)),
+             cell("seq", "orbslam3", 2, stats(0.4, 0.2, 0.04)),
+             cell("seq", "orbslam3", 3, stats(0.3, 0.15, 0.03)),
+             cell("seq", "aware", 1, stats(0.012, 0.006, 0.01, 0.5)),
+             cell("seq", "aware", 2, stats(0.010, 0.004, 0.02, 0.7, 90)),
+             cell("seq", "aware", 3, nullptr),
+             cell("seq", "o3l", 1, stats(0.25, 0.1, 0.01, 1.0)),
+             cell("seq", "o3l", 2, stats(0.25, 0.1, 0.01, 1.0)),
              cell("seq", "o3l", 3, stats(0.25, 0.1, 0.01, 1.0))};
   const std::string md = markdownTables(s, r);
   // Accuracy overview in mm: medians with [min-max], the worst tracked share, failed runs named.
@@ -89,7 +97,8 @@ TEST(BenchTables, BackEndColumnsShowLoopsMapsMergesAndRelocalisations) {
   Suite s;
   s.name = "backend";
   s.runs = 1;
-  s.sequences = {SequenceSpec{"kidnap", {}, "kidnap_static", 46, 1, {}, {}}, SequenceSpec{"walk", {}, "walking_xyz", 20, 1, {}, {}}};
+  s.sequences = {SequenceSpec{"kidnap", {}, "kidnap_static", 46, 1, {}, {}},
+                 SequenceSpec{"walk", {}, "walking_xyz", 20, 1, {}, {}}};
   s.methods = {builtInMethod("aware"), builtInMethod("no-loop")};
   EXPECT_EQ(s.methods[1].args, (std::vector<std::string>{"--lines", "aware", "--no-loop"}));
   auto withBackEnd = [](int closed, int candidates, int rejected, int relocalisations, int maps, int merges) {
@@ -179,8 +188,9 @@ TEST(BenchSuite, KidnapTrialsCutGapsFromSharedRenderings) {
   EXPECT_LT(at - args.begin(), std::find(args.begin(), args.end(), "--lines") - args.begin());
   // A suite file gives a sequence its options with args:.
   test::TempDir dir;
-  const Suite f = loadSuite(dir.write("s.yaml", "sequences:\n  - sim: loop_static\n    args: [--kidnap, '24:5']\n"
-                                               "methods: [aware]\n"));
+  const Suite f = loadSuite(dir.write("s.yaml",
+                                      "sequences:\n  - sim: loop_static\n    args: [--kidnap, '24:5']\n"
+                                      "methods: [aware]\n"));
   EXPECT_EQ(f.sequences[0].run_args, (std::vector<std::string>{"--kidnap", "24:5"}));
 }
 
@@ -192,8 +202,11 @@ TEST(BenchTables, KidnapTableGivesTheRecallWithinASecondAndTheWorstError) {
   s.methods = {builtInMethod("aware"), builtInMethod("brute-force")};
   auto withGap = [](nlohmann::json relocalised, nlohmann::json error, nlohmann::json new_map) {
     nlohmann::json st = stats(0.01, 0.005, 0.01);
-    st["kidnaps"] = nlohmann::json::array({{{"start_s", 22}, {"duration_s", 7}, {"relocalised_after_s", relocalised},
-                                            {"relocalisation_error_m", error}, {"new_map_after_s", new_map}}});
+    st["kidnaps"] = nlohmann::json::array({{{"start_s", 22},
+                                            {"duration_s", 7},
+                                            {"relocalised_after_s", relocalised},
+                                            {"relocalisation_error_m", error},
+                                            {"new_map_after_s", new_map}}});
     return st;
   };
   BenchResult r;
@@ -229,10 +242,11 @@ TEST(BenchSuite, FileErrorsNameTheLineAndWhatWasExpected) {
   e = loadError(dir, "sequences: []\nmethods: [aware]\n");
   EXPECT_NE(std::string(e.what()).find("sequences: expected a non-empty list"), std::string::npos) << e.what();
   // A good file: its own methods, relative folders from the file's place, names.
-  const auto file = dir.write("ok/suite.yaml",
-                              "name: mine\nruns: 2\ndeterministic: false\nsequences:\n  - dataset: data/seq1\n"
-                              "  - sim: sitting_xyz\n    seconds: 3\n    seed: 12\n    scene_seed: 22\n"
-                              "methods:\n  - paper\n  - name: lines-always-paper\n    args: [--preset, paper, --lines, always]\n");
+  const auto file =
+      dir.write("ok/suite.yaml",
+                "name: mine\nruns: 2\ndeterministic: false\nsequences:\n  - dataset: data/seq1\n"
+                "  - sim: sitting_xyz\n    seconds: 3\n    seed: 12\n    scene_seed: 22\n"
+                "methods:\n  - paper\n  - name: lines-always-paper\n    args: [--preset, paper, --lines, always]\n");
   const Suite s = loadSuite(file);
   EXPECT_EQ(s.name, "mine");
   EXPECT_EQ(s.runs, 2);

@@ -13,8 +13,8 @@
 
 #include "eval/bonn_groundtruth.hpp"
 #include "helpers/temp_dir.hpp"
-#include "ilslam/system.hpp"
 #include "ilslam/camera.hpp"
+#include "ilslam/system.hpp"
 #include "io/trajectory_io.hpp"
 #include "report/report_data.hpp"
 
@@ -67,7 +67,8 @@ Eigen::Isometry3d tRos() {
 
 Eigen::Isometry3d rigid(const Eigen::Vector3d& axis_angle, const Eigen::Vector3d& t) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  if (axis_angle.norm() > 0) T.linear() = Eigen::AngleAxisd(axis_angle.norm(), axis_angle.normalized()).toRotationMatrix();
+  if (axis_angle.norm() > 0)
+    T.linear() = Eigen::AngleAxisd(axis_angle.norm(), axis_angle.normalized()).toRotationMatrix();
   T.translation() = t;
   return T;
 }
@@ -77,8 +78,9 @@ Trajectory syntheticCameraTrajectory(std::size_t n = 300) {
   Trajectory c;
   for (std::size_t i = 0; i < n; ++i) {
     const double s = 0.1 * static_cast<double>(i);
-    const Eigen::Isometry3d T = rigid({0.5 * std::sin(0.7 * s), 0.4 * std::cos(0.3 * s) - 0.2, 0.6 * std::sin(0.2 * s + 1)},
-                                      {1.5 * std::sin(0.25 * s), 0.8 * std::cos(0.4 * s), 1.2 + 0.3 * std::sin(0.9 * s)});
+    const Eigen::Isometry3d T =
+        rigid({0.5 * std::sin(0.7 * s), 0.4 * std::cos(0.3 * s) - 0.2, 0.6 * std::sin(0.2 * s + 1)},
+              {1.5 * std::sin(0.25 * s), 0.8 * std::cos(0.4 * s), 1.2 + 0.3 * std::sin(0.9 * s)});
     c.push_back(StampedPose::fromIsometry(1548266469.0 + i / 30.0, T));
   }
   return c;
@@ -89,8 +91,8 @@ Trajectory syntheticCameraTrajectory(std::size_t n = 300) {
 Trajectory markerPoses(const Trajectory& camera, const Eigen::Isometry3d& camera_in_marker) {
   Trajectory g;
   for (const auto& p : camera)
-    g.push_back(StampedPose::fromIsometry(
-        p.timestamp, tRos() * p.isometry() * camera_in_marker.inverse() * tRos().inverse()));
+    g.push_back(
+        StampedPose::fromIsometry(p.timestamp, tRos() * p.isometry() * camera_in_marker.inverse() * tRos().inverse()));
   return g;
 }
 
@@ -173,7 +175,10 @@ TEST(BonnCamera, PresetHasThePublishedIntrinsics) {
   // The shipped copy of the preset.
   const PinholeCamera file = loadCameraSettings(fs::path(ILSLAM_SOURCE_DIR) / "config" / "camera_bonn.yaml");
   EXPECT_EQ(file.name, c.name);
-  for (auto [a, b] : {std::pair{file.fx, c.fx}, {file.fy, c.fy}, {file.cx, c.cx}, {file.cy, c.cy},
+  for (auto [a, b] : {std::pair{file.fx, c.fx},
+                      {file.fy, c.fy},
+                      {file.cx, c.cx},
+                      {file.cy, c.cy},
                       {file.depth_factor, c.depth_factor}})
     EXPECT_DOUBLE_EQ(a, b);
   for (int k = 0; k < 5; ++k) EXPECT_DOUBLE_EQ(file.distortion[k], c.distortion[k]) << k;
@@ -211,8 +216,8 @@ TEST(BonnCamera, GuessedCameraLogsAWarningNamingTheIntrinsicsAndTheOptions) {
   for (const auto& m : log.messages())
     if (m.level == spdlog::level::warn) warnings.push_back(m.text);
   ASSERT_EQ(warnings.size(), 1u);
-  for (const char* needle : {"my_office_sequence", "fr3", "535.4", "539.2", "320.1", "247.6", "--camera", "bonn",
-                             "--settings"})
+  for (const char* needle :
+       {"my_office_sequence", "fr3", "535.4", "539.2", "320.1", "247.6", "--camera", "bonn", "--settings"})
     EXPECT_NE(warnings[0].find(needle), std::string::npos) << needle << " in: " << warnings[0];
 }
 
@@ -236,9 +241,9 @@ TEST(BonnCli, EvalGtFormatBonnEvaluatesAgainstCameraPoses) {
     ASSERT_EQ(test::runCommand(program() + " eval " + what + cam + est + " --json", reference), 0) << reference;
     ASSERT_EQ(test::runCommand(program() + " eval " + what + markers + est + " --json", raw), 0) << raw;
     const double c = jsonNumber(converted, key), r = jsonNumber(reference, key), m = jsonNumber(raw, key);
-    EXPECT_LT(r, 1e-6) << what;             // the estimate is exact
-    EXPECT_NEAR(c, r, 1e-6) << what;        // converted marker poses are the camera poses
-    EXPECT_GT(m, 1e-3) << what;             // unconverted they are not (the lever arm), so the test can fail
+    EXPECT_LT(r, 1e-6) << what;       // the estimate is exact
+    EXPECT_NEAR(c, r, 1e-6) << what;  // converted marker poses are the camera poses
+    EXPECT_GT(m, 1e-3) << what;       // unconverted they are not (the lever arm), so the test can fail
   }
   std::string out;
   EXPECT_NE(test::runCommand(program() + " eval ate" + markers + est + " --gt-format kitti", out, true), 0);
@@ -249,7 +254,8 @@ TEST(BonnCli, RunConvertsTheGroundTruthOfABonnFolderAndSaysSo) {
   test::TempDir dir;
   std::string out;
   const fs::path seq = dir.path() / "rgbd_bonn_synthetic";
-  ASSERT_EQ(test::runCommand(program() + " sim --preset static_rpy --seconds 1.5 --out " + seq.string(), out), 0) << out;
+  ASSERT_EQ(test::runCommand(program() + " sim --preset static_rpy --seconds 1.5 --out " + seq.string(), out), 0)
+      << out;
   // As a real Bonn folder: no sim meta.json, marker poses in groundtruth.txt (the camera poses kept aside).
   fs::remove(seq / "meta.json");
   fs::rename(seq / "groundtruth.txt", dir.path() / "camera_groundtruth.txt");
@@ -270,8 +276,8 @@ TEST(BonnCli, RunConvertsTheGroundTruthOfABonnFolderAndSaysSo) {
   EXPECT_EQ(stats["ground_truth"]["converted_to_camera"], true);
   EXPECT_EQ(SystemSettings::load(res / "settings.yaml").camera.name, "bonn");
   // The run's ATE and RPE are those against the camera poses, not against the marker poses it was given.
-  const std::string files =
-      " " + (dir.path() / "camera_groundtruth.txt").string() + " " + (res / "CameraTrajectory.txt").string() + " --json";
+  const std::string files = " " + (dir.path() / "camera_groundtruth.txt").string() + " " +
+                            (res / "CameraTrajectory.txt").string() + " --json";
   std::string ate, rpe;
   ASSERT_EQ(test::runCommand(program() + " eval ate" + files, ate), 0) << ate;
   ASSERT_EQ(test::runCommand(program() + " eval rpe" + files, rpe), 0) << rpe;

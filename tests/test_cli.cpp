@@ -20,11 +20,11 @@ TEST(Cli, EvalAteJsonHasExactlyTheDocumentedKeys) {
   if (shared.empty()) GTEST_SKIP() << "../shared not found";
   const auto root = shared / "tum_reference";
   std::string out;
-  ASSERT_EQ(test::runCommand(cli() + " eval ate " + (root / "rgbd_dataset_freiburg1_xyz/groundtruth.txt").string() +
-                                 " " + (root / "published/fr1_xyz__rgbdslam__CameraTrajectory.txt").string() +
-                                 " --json",
-                             out),
-            0);
+  ASSERT_EQ(
+      test::runCommand(cli() + " eval ate " + (root / "rgbd_dataset_freiburg1_xyz/groundtruth.txt").string() + " " +
+                           (root / "published/fr1_xyz__rgbdslam__CameraTrajectory.txt").string() + " --json",
+                       out),
+      0);
   const auto j = nlohmann::json::parse(out);
   std::vector<std::string> keys;
   for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
@@ -50,8 +50,8 @@ TEST(Cli, EvalRpeJsonAndPlot) {
   std::vector<std::string> keys;
   for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
   std::sort(keys.begin(), keys.end());
-  EXPECT_EQ(keys, (std::vector<std::string>{"pairs", "rot_mean", "rot_rmse", "trans_mean", "trans_median",
-                                            "trans_rmse", "trans_std"}));
+  EXPECT_EQ(keys, (std::vector<std::string>{"pairs", "rot_mean", "rot_rmse", "trans_mean", "trans_median", "trans_rmse",
+                                            "trans_std"}));
   EXPECT_EQ(j["pairs"].get<int>(), 1998);
   std::ifstream in(svg);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -66,12 +66,12 @@ TEST(Cli, EvalAteTableAndPlot) {
   test::TempDir dir;
   std::string out;
   const auto svg = dir.path() / "ate.svg";
-  ASSERT_EQ(test::runCommand(cli() + " eval ate " +
-                                 (root / "rgbd_dataset_freiburg3_walking_xyz/groundtruth.txt").string() + " " +
-                                 (root / "published/walking_xyz__ORB-SLAM__KeyFrameTrajectory.txt").string() +
-                                 " --plot " + svg.string(),
-                             out),
-            0);
+  ASSERT_EQ(
+      test::runCommand(cli() + " eval ate " + (root / "rgbd_dataset_freiburg3_walking_xyz/groundtruth.txt").string() +
+                           " " + (root / "published/walking_xyz__ORB-SLAM__KeyFrameTrajectory.txt").string() +
+                           " --plot " + svg.string(),
+                       out),
+      0);
   EXPECT_NE(out.find("95 pose pairs"), std::string::npos) << out;
   EXPECT_NE(out.find("rmse       0.197323 m"), std::string::npos) << out;
   EXPECT_TRUE(std::filesystem::exists(svg));
@@ -103,7 +103,8 @@ TEST(Cli, BadInputGivesAnErrorNamingTheFileAndLine) {
 TEST(Cli, SimRejectsBadArgumentsWithAClearMessage) {
   test::TempDir dir;
   std::string out;
-  EXPECT_EQ(test::runCommand(cli() + " sim --preset walking_sideways --out " + (dir.path() / "a").string(), out, true), 1);
+  EXPECT_EQ(test::runCommand(cli() + " sim --preset walking_sideways --out " + (dir.path() / "a").string(), out, true),
+            1);
   EXPECT_NE(out.find("unknown preset 'walking_sideways' (known: walking_xyz"), std::string::npos) << out;
   EXPECT_EQ(test::runCommand(cli() + " sim --seconds 0 --out " + (dir.path() / "b").string(), out, true), 1);
   EXPECT_NE(out.find("seconds must be positive"), std::string::npos) << out;
@@ -157,10 +158,11 @@ TEST(Cli, RunWritesResultsAndSkipsUnreadableFrames) {
   EXPECT_EQ(j["frames_skipped"].get<int>(), 1);
   EXPECT_GE(j["frames_tracked"].get<int>(), j["frames"].get<int>() - 1);
   // The settings written can be read back as settings.
-  ASSERT_EQ(test::runCommand(cli() + " run --dataset " + seq.string() + " --settings " + (res / "settings.yaml").string() +
-                                 " --out " + (dir.path() / "res2").string() + " --max-frames 5",
-                             out, true),
-            0)
+  ASSERT_EQ(
+      test::runCommand(cli() + " run --dataset " + seq.string() + " --settings " + (res / "settings.yaml").string() +
+                           " --out " + (dir.path() / "res2").string() + " --max-frames 5",
+                       out, true),
+      0)
       << out;
   EXPECT_NE(test::runCommand(cli() + " run --dataset " + (dir.path() / "nowhere").string(), out, true), 0);
   // --kidnap leaves a stretch out (0.4-0.6 s: about 6 frames at 30 Hz) and says how tracking came back after it.
@@ -194,7 +196,8 @@ TEST(Cli, RunWritesModesPicturesAndLineStatsAndCalibrateAwareWritesSettings) {
   test::TempDir dir;
   std::string out;
   const auto seq = dir.path() / "seq";
-  ASSERT_EQ(test::runCommand(cli() + " sim --preset lowtex_walking --seconds 1.0 --out " + seq.string(), out), 0) << out;
+  ASSERT_EQ(test::runCommand(cli() + " sim --preset lowtex_walking --seconds 1.0 --out " + seq.string(), out), 0)
+      << out;
   const auto res = dir.path() / "res";
   ASSERT_EQ(test::runCommand(cli() + " run --dataset " + seq.string() + " --out " + res.string() +
                                  " --deterministic --lines always --save-frames 10 --detections " +
@@ -251,9 +254,8 @@ TEST(Cli, DetectWritesDetectionsThatRunReadsAndReportsFoundReferenceObjects) {
   std::string out;
   const auto seq = dir.path() / "seq";
   // Photo billboards only: people the real detector recognises.
-  ASSERT_EQ(test::runCommand(cli() + " sim --preset walking_static --people billboard --seconds 0.5 --out " +
-                                 seq.string(),
-                             out),
+  ASSERT_EQ(test::runCommand(
+                cli() + " sim --preset walking_static --people billboard --seconds 0.5 --out " + seq.string(), out),
             0)
       << out;
   const auto dets = dir.path() / "yolo.txt";

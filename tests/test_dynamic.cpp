@@ -41,7 +41,7 @@ TEST(DetectionsFile, ParsesTheSimFormatAndFindsFramesByStamp) {
   EXPECT_FLOAT_EQ(a[0].box.width, 100.f);
   EXPECT_EQ(a[1].class_name, "traffic light");
   EXPECT_EQ(d.at(100.0333).size(), 1u);  // nearest stamp within 5 ms
-  EXPECT_TRUE(d.at(100.5).empty());       // a frame nobody is in
+  EXPECT_TRUE(d.at(100.5).empty());      // a frame nobody is in
 }
 
 TEST(DetectionsFile, RejectsMalformedLinesWithFileAndLine) {
@@ -54,7 +54,8 @@ TEST(DetectionsFile, RejectsMalformedLinesWithFileAndLine) {
     }
     return "";
   };
-  EXPECT_NE(errorOf("1.0 person 0.9 1 2 3\n").find("bad.txt:1: expected 'timestamp class_name score"), std::string::npos);
+  EXPECT_NE(errorOf("1.0 person 0.9 1 2 3\n").find("bad.txt:1: expected 'timestamp class_name score"),
+            std::string::npos);
   EXPECT_NE(errorOf("# c\n1.0 person high 1 2 3 4\n").find("bad.txt:2: expected a number for the score"),
             std::string::npos);
   EXPECT_NE(errorOf("1.0 person 0.9 10 2 3 4\n").find("expected x1 <= x2"), std::string::npos);
@@ -223,7 +224,7 @@ LiftedViews makeLiftedViews(bool across = false) {
   const cv::Vec3d yaw(0, 0.5 * CV_PI / 180.0, 0);
   cv::Rodrigues(yaw, v.R);
   v.t = cv::Vec3d(-0.03, 0.0, 0.002);  // previous camera to current: X_cur = R X_prev + t
-  const cv::Vec3d walker_step =  // R d parallel to t: epipolar-consistent
+  const cv::Vec3d walker_step =        // R d parallel to t: epipolar-consistent
       across ? cv::Vec3d(0, 0.04, 0) : cv::Vec3d(v.R.t() * v.t * (4.0 / 3.0));
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> ux(-1.6, 1.6), uy(-1.1, 1.1), uz(1.5, 4.0), noise(-0.1, 0.1);
@@ -233,7 +234,8 @@ LiftedViews makeLiftedViews(bool across = false) {
   };
   for (int n = 0; n < 5000 && v.kps.size() < 460; ++n) {
     const bool walker = v.kps.size() < 60;
-    cv::Vec3d X = walker ? cv::Vec3d(0.4 + 0.3 * ux(rng) / 1.6, 0.6 * uy(rng) / 1.1, 2.0) : cv::Vec3d(ux(rng), uy(rng), uz(rng));
+    cv::Vec3d X =
+        walker ? cv::Vec3d(0.4 + 0.3 * ux(rng) / 1.6, 0.6 * uy(rng) / 1.1, 2.0) : cv::Vec3d(ux(rng), uy(rng), uz(rng));
     const cv::Point2f p = project(X);
     cv::Vec3d Xc = v.R * (walker ? X + walker_step : X) + v.t;
     const cv::Point2f c = project(Xc);
@@ -271,8 +273,8 @@ TEST(ReprojectionCheck, SeesMotionAlongTheEpipolarLinesThatTheEpipolarDistanceMi
   const ReprojectionResult r = reprojectionCheck(v.flow, v.prev_depth, cv::Mat(), v.K, cv::Mat(), v.kps, keep, s);
   ASSERT_TRUE(r.checked);
   const auto [on, off] = removedOnAndOff(v, keep);
-  EXPECT_GE(on, 57);   // of 60
-  EXPECT_LE(off, 4);   // of 400 static
+  EXPECT_GE(on, 57);  // of 60
+  EXPECT_LE(off, 4);  // of 400 static
   EXPECT_EQ(r.removed, on + off);
   EXPECT_LT(cv::norm(r.motion.tvec - v.t), 0.002);  // the camera's motion, not the walker's
   cv::Vec3d rv;
@@ -312,7 +314,8 @@ TEST(ReprojectionCheck, TheCamerasLastMotionWinsOverAWalkerCoveringMostOfTheImag
   cv::Rodrigues(v.R, rv);
   const RigidMotion prior{rv + cv::Vec3d(0, 0.002, 0), v.t + cv::Vec3d(0.004, -0.002, 0)};
   keep.assign(v.kps.size(), 1);
-  const ReprojectionResult r = reprojectionCheck(v.flow, v.prev_depth, cv::Mat(), v.K, cv::Mat(), v.kps, keep, s, prior);
+  const ReprojectionResult r =
+      reprojectionCheck(v.flow, v.prev_depth, cv::Mat(), v.K, cv::Mat(), v.kps, keep, s, prior);
   ASSERT_TRUE(r.checked);
   const auto [on, off] = removedOnAndOff(v, keep);
   EXPECT_GE(on, 57);
@@ -366,7 +369,8 @@ TEST(ReprojectionCheck, KeypointsTheEpipolarCheckRemovedJoinTheMovingRegion) {
   std::vector<char> removed_before(v.kps.size());
   for (std::size_t i = 0; i < keep.size(); ++i) removed_before[i] = !keep[i];
   std::vector<char> keep_alone = keep;
-  const ReprojectionResult alone = reprojectionCheck(v.flow, v.prev_depth, cv::Mat(), v.K, cv::Mat(), v.kps, keep_alone, s);
+  const ReprojectionResult alone =
+      reprojectionCheck(v.flow, v.prev_depth, cv::Mat(), v.K, cv::Mat(), v.kps, keep_alone, s);
   ASSERT_TRUE(alone.checked);
   EXPECT_TRUE(movingRegions(alone, s).empty());
   const ReprojectionResult r =
@@ -452,11 +456,12 @@ TEST(ReprojectionCheck, LinesOnTheWalkerGoAndStaticLinesSlidingAlongThemselvesSt
   std::vector<LineFeature> lines(3);
   FlowTracks flow;
   const cv::Vec3d walker_step = v.R.t() * v.t * (4.0 / 3.0);
-  makeLine({0.4, -0.3, 2.0}, {0.4, 0.3, 2.0}, walker_step, 0.0f, lines[0], flow);      // vertical, on the walker
-  makeLine({-1.0, -0.5, 3.0}, {-0.2, -0.5, 3.0}, {0, 0, 0}, 3.0f, lines[1], flow);     // horizontal, static
-  makeLine({-0.8, -0.4, 2.5}, {-0.8, 0.4, 2.5}, {0, 0, 0}, -3.0f, lines[2], flow);     // vertical, static
+  makeLine({0.4, -0.3, 2.0}, {0.4, 0.3, 2.0}, walker_step, 0.0f, lines[0], flow);   // vertical, on the walker
+  makeLine({-1.0, -0.5, 3.0}, {-0.2, -0.5, 3.0}, {0, 0, 0}, 3.0f, lines[1], flow);  // horizontal, static
+  makeLine({-0.8, -0.4, 2.5}, {-0.8, 0.4, 2.5}, {0, 0, 0}, -3.0f, lines[2], flow);  // vertical, static
   std::vector<LineRemoval> removal(lines.size(), LineRemoval::Kept);
-  EXPECT_EQ(reprojectionCheckLines(lines, flow, v.prev_depth, v.K, cv::Mat(), motion, s, LineEpipolarSettings{}, removal), 1);
+  EXPECT_EQ(
+      reprojectionCheckLines(lines, flow, v.prev_depth, v.K, cv::Mat(), motion, s, LineEpipolarSettings{}, removal), 1);
   EXPECT_EQ(removal[0], LineRemoval::Epipolar);
   EXPECT_EQ(removal[1], LineRemoval::Kept);
   EXPECT_EQ(removal[2], LineRemoval::Kept);
@@ -497,7 +502,8 @@ TEST(DynamicSystem, OracleBoxesKeepTrackingAccurateWithPeopleWalking) {
     settings.dynamic.enabled = dynamic;
     System system(settings);
     int removed = 0;
-    for (std::size_t i = 0; i < ds.size(); ++i) removed += trackWithSimBoxes(system, ds, detections, i).removed_by_regions;
+    for (std::size_t i = 0; i < ds.size(); ++i)
+      removed += trackWithSimBoxes(system, ds, detections, i).removed_by_regions;
     system.shutdown();
     const Trajectory trajectory = system.cameraTrajectory();
     EXPECT_EQ(system.stats().frames, ds.size());
@@ -539,7 +545,8 @@ TEST(DynamicSystem, BoxesRefinedByDepthKeepTheBackgroundAndStillRemoveThePeople)
     for (std::size_t i = 0; i < ds.size(); ++i) {
       const TrackOutput out = trackWithSimBoxes(system, ds, detections, i);
       c.reextracted += out.reextracted;
-      const cv::Mat truth = cv::imread((dir.path() / "masks" / ds.record(i).rgb.filename()).string(), cv::IMREAD_UNCHANGED);
+      const cv::Mat truth =
+          cv::imread((dir.path() / "masks" / ds.record(i).rgb.filename()).string(), cv::IMREAD_UNCHANGED);
       EXPECT_FALSE(truth.empty());
       if (truth.empty()) continue;
       for (std::size_t k = 0; k < out.raw_points.size(); ++k) {
@@ -555,10 +562,11 @@ TEST(DynamicSystem, BoxesRefinedByDepthKeepTheBackgroundAndStillRemoveThePeople)
     return c;
   };
   const Count boxes = run(0.0), refined = run(0.5);
-  std::printf("walking_xyz 1 s: static keypoints removed by regions %d of %d (whole boxes), %d of %d (refined); "
-              "keypoints on people kept %d of %d, %d of %d\n",
-              boxes.static_in_regions, boxes.static_points, refined.static_in_regions, refined.static_points,
-              boxes.people_kept, boxes.people, refined.people_kept, refined.people);
+  std::printf(
+      "walking_xyz 1 s: static keypoints removed by regions %d of %d (whole boxes), %d of %d (refined); "
+      "keypoints on people kept %d of %d, %d of %d\n",
+      boxes.static_in_regions, boxes.static_points, refined.static_in_regions, refined.static_points, boxes.people_kept,
+      boxes.people, refined.people_kept, refined.people);
   std::printf("static keypoints kept %d / %d, frames re-extracted %d / %d\n", boxes.static_kept, refined.static_kept,
               boxes.reextracted, refined.reextracted);
   ASSERT_GT(boxes.static_in_regions, 0);

@@ -9,8 +9,8 @@
 
 #include "dynamic/detections_file.hpp"
 #include "dynamic/dynamic_filter.hpp"
-#include "helpers/sensor.hpp"
 #include "helpers/rendered_sequence.hpp"
+#include "helpers/sensor.hpp"
 #include "helpers/temp_dir.hpp"
 #include "ilslam/system.hpp"
 #include "io/tum_dataset.hpp"

@@ -34,11 +34,11 @@ NoisyFlow makeNoisyFlow(double noise_px) {
   std::normal_distribution<double> noise(0.0, noise_px);
   while (v.kps.size() < 540) {
     const bool walker = v.kps.size() < 40;
-    const cv::Vec3d X = walker ? cv::Vec3d(0.3 * ux(rng) / 1.6, 0.5 * uy(rng) / 1.1, 2.0) : cv::Vec3d(ux(rng), uy(rng), uz(rng));
+    const cv::Vec3d X =
+        walker ? cv::Vec3d(0.3 * ux(rng) / 1.6, 0.5 * uy(rng) / 1.1, 2.0) : cv::Vec3d(ux(rng), uy(rng), uz(rng));
     const cv::Point2f p = project(X);
-    const cv::Point2f c =
-        project(R * (walker ? X + cv::Vec3d(0, 0.03, 0) : X) + t) +
-        cv::Point2f(static_cast<float>(noise(rng)), static_cast<float>(noise(rng)));
+    const cv::Point2f c = project(R * (walker ? X + cv::Vec3d(0, 0.03, 0) : X) + t) +
+                          cv::Point2f(static_cast<float>(noise(rng)), static_cast<float>(noise(rng)));
     if (p.x < 8 || p.y < 8 || p.x > 631 || p.y > 471 || c.x < 8 || c.y < 8 || c.x > 631 || c.y > 471) continue;
     v.kps.emplace_back(c, 7.f);
     v.flow.prev.push_back(p);

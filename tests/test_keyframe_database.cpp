@@ -53,10 +53,10 @@ std::vector<std::uint64_t> ids(const std::vector<KeyFramePtr>& kfs) {
 TEST(KeyFrameDatabase, OnlyKeyframesWithNearlyTheMostSharedWordsAreScored) {
   KeyFrameDatabase db;
   const BowVector query = words(0, 10);
-  db.add(keyframe(1, words(0, 10)));     // 10 shared words, score 1
-  db.add(keyframe(2, words(0, 9, 1)));   // 9 shared (> 0.8 x 10), score 0.9
-  db.add(keyframe(3, words(0, 8, 2)));   // 8 shared: not more than 0.8 x 10, left out although its score is 0.8
-  db.add(keyframe(4, words(100, 10)));   // nothing shared
+  db.add(keyframe(1, words(0, 10)));    // 10 shared words, score 1
+  db.add(keyframe(2, words(0, 9, 1)));  // 9 shared (> 0.8 x 10), score 0.9
+  db.add(keyframe(3, words(0, 8, 2)));  // 8 shared: not more than 0.8 x 10, left out although its score is 0.8
+  db.add(keyframe(4, words(100, 10)));  // nothing shared
   EXPECT_EQ(db.size(), 4u);
   EXPECT_EQ(ids(db.relocalisationCandidates(query)), (std::vector<std::uint64_t>{1, 2}));
   EXPECT_TRUE(db.relocalisationCandidates(words(500, 5)).empty());
@@ -100,7 +100,7 @@ TEST(KeyFrameDatabase, LoopCandidatesExcludeConnectedKeyframesAndLowScores) {
   auto query = keyframe(1, words(0, 10));
   auto neighbour = keyframe(2, words(0, 10));  // covisible with the query: a neighbour, not a loop
   auto loop = keyframe(3, words(0, 10));
-  auto weak = keyframe(4, words(0, 9, 1));     // 0.9 < min score
+  auto weak = keyframe(4, words(0, 9, 1));  // 0.9 < min score
   connect(query, neighbour, 100);
   for (const auto& k : {query, neighbour, loop, weak}) db.add(k);
   EXPECT_EQ(ids(db.loopCandidates(*query, 0.95)), (std::vector<std::uint64_t>{3}));
@@ -157,8 +157,7 @@ TEST(BowRelocalisation, FindsAViewFarFromTheFirstKeyframe) {
     const RgbdFrame q = ds.load(query);
     // Black for longer than weak tracking lasts: lost.
     const int black = settings.tracking.weak_max_frames + 2;
-    for (int k = 1; k <= black; ++k)
-      system.track(cv::Mat(q.rgb.size(), CV_8UC3, cv::Scalar(0)), q.depth, t + 0.03 * k);
+    for (int k = 1; k <= black; ++k) system.track(cv::Mat(q.rgb.size(), CV_8UC3, cv::Scalar(0)), q.depth, t + 0.03 * k);
     EXPECT_EQ(system.stats().lost_events, 1);
     const TrackOutput out = system.track(q.rgb, q.depth, t + 0.03 * (black + 1));
     relocalised = out.T_wc;

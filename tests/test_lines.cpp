@@ -5,11 +5,12 @@
 
 #include <map>
 
-#include <opencv2/imgproc.hpp>
 #include <fstream>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "aware/feature_quality.hpp"
+#include "dynamic/detections_file.hpp"
 #include "dynamic/line_filter.hpp"
 #include "eval/ate.hpp"
 #include "feature/line_extractor.hpp"
@@ -20,7 +21,6 @@
 #include "ilslam/system.hpp"
 #include "io/trajectory_io.hpp"
 #include "io/tum_dataset.hpp"
-#include "dynamic/detections_file.hpp"
 #include "map/map.hpp"
 #include "match/line_matcher.hpp"
 #include "optimize/bundle_adjustment.hpp"
@@ -42,7 +42,7 @@ cv::Mat barsImage(int shift_x = 0, int bar_shift_y = 0) {
   rng.fill(noise, cv::RNG::UNIFORM, 150, 210);
   cv::GaussianBlur(noise, noise, cv::Size(5, 5), 1.5);
   noise(cv::Rect(20 - shift_x, 20, 640, 480)).copyTo(img);
-  cv::rectangle(img, cv::Rect(100 + shift_x, 100, 300, 12), cv::Scalar(30), -1);                 // static bar
+  cv::rectangle(img, cv::Rect(100 + shift_x, 100, 300, 12), cv::Scalar(30), -1);                // static bar
   cv::rectangle(img, cv::Rect(150 + shift_x, 300 + bar_shift_y, 320, 12), cv::Scalar(40), -1);  // maybe moving
   return img;
 }
@@ -330,7 +330,8 @@ TEST(LineOptimisation, PoseFromFewPointsAndManyLinesForBothResidualKinds) {
     std::vector<LineFeature> lines;
     std::vector<MapLinePtr> maplines;
     while (lines.size() < 25) {
-      const Eigen::Vector3d a(ux(rng), ux(rng) * 0.7, uz(rng)), b = a + Eigen::Vector3d(ux(rng), ux(rng), ux(rng) * 0.3) * 0.5;
+      const Eigen::Vector3d a(ux(rng), ux(rng) * 0.7, uz(rng)),
+          b = a + Eigen::Vector3d(ux(rng), ux(rng), ux(rng) * 0.3) * 0.5;
       const Eigen::Vector2d pa = s.camera.project(a), pb = s.camera.project(b);
       if (!s.inImage(pa.x(), pa.y()) || !s.inImage(pb.x(), pb.y()) || (pa - pb).norm() < 40) continue;
       LineFeature l;
@@ -370,8 +371,8 @@ TEST(BundleAdjustment, GlobalProblemIsPointsOnlyWhileTheLocalWindowHasLines) {
     map.addKeyFrame(kfs.back());
   }
   auto p = std::make_shared<MapPoint>(map.nextMapPointId(), Eigen::Vector3d(0, 0, 2), kfs[0].get());
-  auto ml = std::make_shared<MapLine>(map.nextMapLineId(), Eigen::Vector3d(-0.5, -0.1, 2), Eigen::Vector3d(0.3, -0.1, 2),
-                                      0, 50.f);
+  auto ml = std::make_shared<MapLine>(map.nextMapLineId(), Eigen::Vector3d(-0.5, -0.1, 2),
+                                      Eigen::Vector3d(0.3, -0.1, 2), 0, 50.f);
   for (auto& kf : kfs) {
     p->addObservation(kf.get(), 0);
     kf->addMapPoint(p, 0);
@@ -400,14 +401,16 @@ TEST(BundleAdjustment, GlobalProblemIsPointsOnlyWhileTheLocalWindowHasLines) {
 TEST(LineSettingsFile, ReadsTheLinesMapAndNamesBadValues) {
   test::TempDir dir;
   const auto good = dir.path() / "good.yaml";
-  std::ofstream(good) << "camera:\n  name: fr3\n  width: 640\n  height: 480\n  fx: 535.4\n  fy: 539.2\n  cx: 320.1\n  cy: 247.6\nlines:\n  use: always\n  c_base: 80\n  threshold: 1.2\n  residual: endpoints\n";
+  std::ofstream(good) << "camera:\n  name: fr3\n  width: 640\n  height: 480\n  fx: 535.4\n  fy: 539.2\n  cx: 320.1\n  "
+                         "cy: 247.6\nlines:\n  use: always\n  c_base: 80\n  threshold: 1.2\n  residual: endpoints\n";
   const SystemSettings s = SystemSettings::load(good);
   EXPECT_EQ(s.line_use, LineUse::Always);
   EXPECT_DOUBLE_EQ(s.quality.c_base, 80);
   EXPECT_DOUBLE_EQ(s.quality.threshold, 1.2);
   EXPECT_EQ(s.line_optimisation.kind, LineResidualKind::Endpoints);
   const auto bad = dir.path() / "bad.yaml";
-  std::ofstream(bad) << "camera:\n  name: fr3\n  width: 640\n  height: 480\n  fx: 535.4\n  fy: 539.2\n  cx: 320.1\n  cy: 247.6\nlines:\n  use: sometimes\n";
+  std::ofstream(bad) << "camera:\n  name: fr3\n  width: 640\n  height: 480\n  fx: 535.4\n  fy: 539.2\n  cx: 320.1\n  "
+                        "cy: 247.6\nlines:\n  use: sometimes\n";
   try {
     SystemSettings::load(bad);
     FAIL() << "no error";
@@ -514,8 +517,7 @@ TEST(LinesSystem, LinesExtractedAheadOfTheDetectorGiveTheSameResult) {
   std::vector<std::vector<Detection>> dets;
   const Trajectory early = run(true, dets), late = run(false, dets);
   ASSERT_EQ(early.size(), late.size());
-  for (std::size_t i = 0; i < early.size(); ++i)
-    EXPECT_EQ(early[i].translation, late[i].translation) << i;
+  for (std::size_t i = 0; i < early.size(); ++i) EXPECT_EQ(early[i].translation, late[i].translation) << i;
 }
 
 TEST(LinesSystem, KeyframesAreMadeForLinesOnlyOncePointLineModeHasLasted) {
@@ -542,8 +544,10 @@ TEST(LinesSystem, KeyframesAreMadeForLinesOnlyOncePointLineModeHasLasted) {
   // map has the fewest lines, make no keyframes for lines; N = 0 and N = infinity bracket it (measured 15 / 14 /
   // 11), and an N that behaved as 0 or as "never" gives one of the brackets.
   const auto immediately = keyframes(0), after_twenty = keyframes(20), never_for_lines = keyframes(1000000);
-  std::printf("walking_xyz 3 s, lines always: %zu keyframes with keyframes for lines at once, %zu after 20 "
-              "Point-Line frames, %zu with none\n", immediately, after_twenty, never_for_lines);
+  std::printf(
+      "walking_xyz 3 s, lines always: %zu keyframes with keyframes for lines at once, %zu after 20 "
+      "Point-Line frames, %zu with none\n",
+      immediately, after_twenty, never_for_lines);
   EXPECT_GT(immediately, never_for_lines + 3);
   EXPECT_LT(after_twenty, immediately);
   EXPECT_GT(after_twenty, never_for_lines);
@@ -567,7 +571,7 @@ TEST(LinesSystem, AwareWithoutPointLineFramesRunsExactlyAsNever) {
     System system(s);
     point_line = 0;
     trackSequenceWithSimBoxes(system, ds, dets,
-                           [&](const TrackOutput& out) { point_line += out.mode == FeatureMode::PointLine; });
+                              [&](const TrackOutput& out) { point_line += out.mode == FeatureMode::PointLine; });
     return system.cameraTrajectory();
   };
   std::size_t pl_never = 0, pl_aware_low = 0, pl_aware = 0;

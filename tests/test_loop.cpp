@@ -31,7 +31,7 @@ Eigen::Isometry3d makePose(double yaw, double pitch, const Eigen::Vector3d& t) {
 }
 
 // ATE bound of the end-to-end test: close above what it measured (docs/slam.md "Loop closing").
-constexpr double kAteBound = 0.006;  // measured 4.0 mm (8.9 mm without loop closing)
+constexpr double kAteBound = 0.006;       // measured 4.0 mm (8.9 mm without loop closing)
 constexpr double kAtlasAteBound = 0.011;  // the same walk cut at 9-12 s, over all frames: measured 8.7 mm
 
 double angleDeg(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle() * 180 / M_PI; }
@@ -111,9 +111,10 @@ TEST(PoseGraph, SpreadsALoopErrorOverAChain) {
     max_edge = std::max(max_edge, e.translation().norm());
     sum_edge += e.translation().norm();
   }
-  std::printf("pose graph: end pose %.1f mm off before, %.1f mm after (max over the chain %.1f mm); chain edges "
-              "changed by %.1f mm at most, %.1f mm on average\n",
-              1000 * end_before, 1000 * end_after, 1000 * max_after, 1000 * max_edge, 1000 * sum_edge / (n - 1));
+  std::printf(
+      "pose graph: end pose %.1f mm off before, %.1f mm after (max over the chain %.1f mm); chain edges "
+      "changed by %.1f mm at most, %.1f mm on average\n",
+      1000 * end_before, 1000 * end_after, 1000 * max_after, 1000 * max_edge, 1000 * sum_edge / (n - 1));
   EXPECT_EQ(est[0].matrix(), truth[0].matrix()) << "the fixed pose moved";
   EXPECT_LT(end_after, 0.1 * end_before);
   EXPECT_LT(max_after, 0.6 * end_before);
@@ -137,8 +138,8 @@ TEST(LoopClosing, GlobalBundleAdjustmentLeavesMapLinesOut) {
     map.addKeyFrame(kfs.back());
   }
   auto p = std::make_shared<MapPoint>(map.nextMapPointId(), Eigen::Vector3d(0.01, 0, 2), kfs[0].get());
-  auto ml = std::make_shared<MapLine>(map.nextMapLineId(), Eigen::Vector3d(-0.5, -0.1, 2), Eigen::Vector3d(0.3, -0.1, 2),
-                                      0, 50.f);
+  auto ml = std::make_shared<MapLine>(map.nextMapLineId(), Eigen::Vector3d(-0.5, -0.1, 2),
+                                      Eigen::Vector3d(0.3, -0.1, 2), 0, 50.f);
   for (auto& kf : kfs) {
     p->addObservation(kf.get(), 0);
     kf->addMapPoint(p, 0);
@@ -214,10 +215,11 @@ TEST(LoopClosing, ClosesTheLoopOfARenderedWalkAroundTheRoomAndLowersAte) {
   SystemStats off_stats, on_stats;
   const double ate_off = run(false, off_stats);
   const double ate_on = run(true, on_stats);
-  std::printf("loop_static 25 s at 10 Hz: ATE %.1f mm without loop closing, %.1f mm with (%zu candidates, %zu "
-              "rejected, %zu loops, %zu global BAs)\n",
-              1000 * ate_off, 1000 * ate_on, on_stats.loop.candidates, on_stats.loop.rejected,
-              on_stats.loop.loops_closed, on_stats.loop.global_ba_runs);
+  std::printf(
+      "loop_static 25 s at 10 Hz: ATE %.1f mm without loop closing, %.1f mm with (%zu candidates, %zu "
+      "rejected, %zu loops, %zu global BAs)\n",
+      1000 * ate_off, 1000 * ate_on, on_stats.loop.candidates, on_stats.loop.rejected, on_stats.loop.loops_closed,
+      on_stats.loop.global_ba_runs);
   EXPECT_EQ(off_stats.loop.loops_closed, 0u);
   EXPECT_GE(on_stats.loop.loops_closed, 1u);
   EXPECT_EQ(on_stats.loop.global_ba_runs, on_stats.loop.loops_closed);
@@ -268,11 +270,11 @@ TEST(Atlas, StartsANewMapAfterACutAndMergesItWhenTheStartIsSeenAgain) {
   const Outcome atlas = run(true), single = run(false);
   const double ate = computeAte(gt, atlas.trajectory).stats.rmse;
   const double ate_single = computeAte(gt, single.trajectory).stats.rmse;
-  std::printf("walk around the office, 9-12 s cut: atlas %d maps started, %zu merged, %zu of %zu frames after the cut "
-              "tracked (not weak), ATE %.1f mm over %zu poses; one map: %zu of %zu, ATE %.1f mm over %zu poses\n",
-              atlas.stats.maps_started, atlas.stats.loop.maps_merged, atlas.tracked_after_cut, atlas.after_cut,
-              1000 * ate, atlas.trajectory.size(), single.tracked_after_cut, single.after_cut, 1000 * ate_single,
-              single.trajectory.size());
+  std::printf(
+      "walk around the office, 9-12 s cut: atlas %d maps started, %zu merged, %zu of %zu frames after the cut "
+      "tracked (not weak), ATE %.1f mm over %zu poses; one map: %zu of %zu, ATE %.1f mm over %zu poses\n",
+      atlas.stats.maps_started, atlas.stats.loop.maps_merged, atlas.tracked_after_cut, atlas.after_cut, 1000 * ate,
+      atlas.trajectory.size(), single.tracked_after_cut, single.after_cut, 1000 * ate_single, single.trajectory.size());
   EXPECT_EQ(atlas.stats.maps_started, 1);
   EXPECT_EQ(atlas.stats.loop.maps_merged, 1u);
   EXPECT_EQ(atlas.stats.maps, 1);

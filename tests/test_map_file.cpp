@@ -9,22 +9,22 @@
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
-#include <thread>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <thread>
 
 #include "dynamic/detections_file.hpp"
 #include "eval/ate.hpp"
-#include "helpers/rendered_sequence.hpp"
 #include "helpers/map_header.hpp"
+#include "helpers/rendered_sequence.hpp"
 #include "helpers/sensor.hpp"
 #include "helpers/sim_boxes.hpp"
 #include "helpers/temp_dir.hpp"
-#include "system_impl.hpp"
 #include "io/errors.hpp"
 #include "io/trajectory_io.hpp"
 #include "map/map_file.hpp"
+#include "system_impl.hpp"
 
 using namespace ilslam;
 namespace fs = std::filesystem;
@@ -55,8 +55,8 @@ std::vector<std::uint8_t> readBytes(const fs::path& p) {
 }
 
 void writeBytes(const fs::path& p, const std::vector<std::uint8_t>& b) {
-  std::ofstream(p, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(b.data()),
-                                                              static_cast<std::streamsize>(b.size()));
+  std::ofstream(p, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 
 // 2 s of walking_xyz mapped once (deterministic, the sim's boxes as detections) and saved; the system is kept (shut
@@ -148,8 +148,8 @@ struct TinyMap {
       map.nextKeyFrameId();
     }
     for (int i = 0; i < 5; ++i) {
-      auto p = std::make_shared<MapPoint>(map.nextMapPointId(), Eigen::Vector3d(0.1 * i, 0.2, 1.0 + 0.1 * i),
-                                          kfs[0].get());
+      auto p =
+          std::make_shared<MapPoint>(map.nextMapPointId(), Eigen::Vector3d(0.1 * i, 0.2, 1.0 + 0.1 * i), kfs[0].get());
       for (int k : {0, 2}) {
         p->addObservation(kfs[k].get(), i);
         kfs[k]->addMapPoint(p, i);
@@ -251,12 +251,14 @@ TEST(MapFile, RoundTripOfARealMapIsExact) {
       const auto px = x.mapPoints(), py = y.mapPoints();
       for (std::size_t i = 0; i < px.size(); ++i) {
         const bool live_point = px[i] && !px[i]->isBad();
-        EXPECT_EQ(live_point ? static_cast<long long>(px[i]->id) : -1LL, py[i] ? static_cast<long long>(py[i]->id) : -1LL);
+        EXPECT_EQ(live_point ? static_cast<long long>(px[i]->id) : -1LL,
+                  py[i] ? static_cast<long long>(py[i]->id) : -1LL);
       }
       const auto lx = x.mapLines(), ly = y.mapLines();
       for (std::size_t i = 0; i < lx.size(); ++i) {
         const bool live_line = lx[i] && !lx[i]->isBad();
-        EXPECT_EQ(live_line ? static_cast<long long>(lx[i]->id) : -1LL, ly[i] ? static_cast<long long>(ly[i]->id) : -1LL);
+        EXPECT_EQ(live_line ? static_cast<long long>(lx[i]->id) : -1LL,
+                  ly[i] ? static_cast<long long>(ly[i]->id) : -1LL);
       }
     }
   }
@@ -284,7 +286,8 @@ TEST(MapFile, RoundTripOfARealMapIsExact) {
     // The descriptor is recomputed on load: one of the observations' own.
     bool own = false;
     for (auto [kf, index] : y.observations())
-      own = own || y.descriptor().empty() || cv::norm(kf->descriptors.row(static_cast<int>(index)), y.descriptor(), cv::NORM_HAMMING) == 0;
+      own = own || y.descriptor().empty() ||
+            cv::norm(kf->descriptors.row(static_cast<int>(index)), y.descriptor(), cv::NORM_HAMMING) == 0;
     EXPECT_TRUE(own);
     EXPECT_GT(y.maxDistance(), y.minDistance());
   }
@@ -331,7 +334,8 @@ TEST(MapFile, RoundTripOfASmallMapAndTheFuzzSeed) {
   EXPECT_EQ(info.points, 5u);
   EXPECT_EQ(info.lines, 1u);
   EXPECT_TRUE(loaded.allKeyFrames()[1]->isBad());
-  EXPECT_EQ(resolvedPose(loaded.allKeyFrames()[1].get()).matrix(), resolvedPose(t.map.allKeyFrames()[1].get()).matrix());
+  EXPECT_EQ(resolvedPose(loaded.allKeyFrames()[1].get()).matrix(),
+            resolvedPose(t.map.allKeyFrames()[1].get()).matrix());
   const fs::path again = dir.path() / "again.ilmap";
   saveMapFile(again, loaded, t.header);
   EXPECT_TRUE(test::readFile(again) == test::readFile(file));
@@ -343,6 +347,23 @@ TEST(MapFile, RoundTripOfASmallMapAndTheFuzzSeed) {
   }
   EXPECT_TRUE(test::readFile(seed) == test::readFile(file))
       << seed << " is not the current format's: ILSLAM_UPDATE_FUZZ_SEEDS=1 ilslam_tests --gtest_filter=MapFile.*";
+}
+
+// The atlas's map count is that of the maps its active keyframes belong to: a map file holding two maps loads as two
+// (a count from the maps this run started would say one), a culled keyframe's map does not count.
+TEST(MapFile, TheAtlasCountsTheMapsOfItsActiveKeyFramesAndALoadedFileKeepsThem) {
+  TinyMap t;
+  EXPECT_EQ(t.map.atlasMapCount(), 1u);
+  t.map.keyFrames().back()->setMapId(t.map.newMapId());  // keyframe 2 in a second map (id 1)
+  t.map.allKeyFrames()[1]->setMapId(t.map.newMapId());   // the culled keyframe 1 (id 2): no map of its own
+  EXPECT_EQ(t.map.atlasMapCount(), 2u);
+  test::TempDir dir;
+  const fs::path file = dir.path() / "two_maps.ilmap";
+  saveMapFile(file, t.map, t.header);
+  Map loaded;
+  loadMapFile(file, loaded, &t.sensor, t.header);
+  EXPECT_EQ(loaded.atlasMapCount(), 2u);
+  EXPECT_EQ(Map().atlasMapCount(), 0u);
 }
 
 // Truncated at every offset, bytes flipped, wrong magic, version, camera, pyramid or vocabulary: each an InputError
@@ -463,9 +484,10 @@ TEST(MapFile, LocalisationOnlyTracksEveryFrameWithoutChangingTheMap) {
   system.shutdown();
   const SystemStats st = system.stats();
   const double ate = computeAte(readTrajectory(m.sequence / "groundtruth.txt"), system.cameraTrajectory()).stats.rmse;
-  std::printf("walking_xyz 2 s: mapping ATE %.2f mm; localisation only in its map %.2f mm (%zu of %zu frames tracked, "
-              "%d relocalisations), map loaded in %.0f ms\n",
-              1000 * m.ate, 1000 * ate, st.frames_tracked, st.frames, st.relocalisations, system.loadedMap()->ms);
+  std::printf(
+      "walking_xyz 2 s: mapping ATE %.2f mm; localisation only in its map %.2f mm (%zu of %zu frames tracked, "
+      "%d relocalisations), map loaded in %.0f ms\n",
+      1000 * m.ate, 1000 * ate, st.frames_tracked, st.frames, st.relocalisations, system.loadedMap()->ms);
   EXPECT_EQ(keyframes, 0);
   EXPECT_EQ(st.frames, ds.size());
   EXPECT_EQ(st.frames_tracked, ds.size());
@@ -498,8 +520,10 @@ TEST(MapFile, LoadedMapGrowsWhenMappingGoesOn) {
   System system(s);
   const double ate = trackAll(system, m.sequence);
   const SystemStats st = system.stats();
-  std::printf("walking_xyz 2 s: %zu keyframes loaded (first half), %zu after mapping the whole sequence into them; "
-              "ATE %.2f mm (mapping from scratch %.2f mm)\n", saved.keyframes, st.keyframes, 1000 * ate, 1000 * m.ate);
+  std::printf(
+      "walking_xyz 2 s: %zu keyframes loaded (first half), %zu after mapping the whole sequence into them; "
+      "ATE %.2f mm (mapping from scratch %.2f mm)\n",
+      saved.keyframes, st.keyframes, 1000 * ate, 1000 * m.ate);
   EXPECT_EQ(st.frames_tracked, ds.size());
   EXPECT_GT(st.keyframes, saved.keyframes);
   EXPECT_GT(st.mapping.keyframes_processed, 0u);
@@ -546,10 +570,10 @@ TEST(MapFileCli, SaveThenLocaliseAndBadUse) {
   const auto a = nlohmann::json::parse(test::readFile(dir.path() / "a" / "stats.json"));
   EXPECT_EQ(a["map_file"]["saved"]["file"], file.string());
   EXPECT_EQ(a["map_file"]["saved"]["bytes"].get<std::uint64_t>(), fs::file_size(file));
-  ASSERT_EQ(test::runCommand(base + "--out " + (dir.path() / "b").string() + " --load-map " + file.string() +
-                                 " --localization-only",
-                             out),
-            0)
+  ASSERT_EQ(
+      test::runCommand(
+          base + "--out " + (dir.path() / "b").string() + " --load-map " + file.string() + " --localization-only", out),
+      0)
       << out;
   const auto b = nlohmann::json::parse(test::readFile(dir.path() / "b" / "stats.json"));
   EXPECT_EQ(b["map_file"]["loaded"]["keyframes"], a["keyframes"]);

@@ -55,10 +55,11 @@ TEST(MethodPresets, PaperChangesExactlyTheDocumentedSettings) {
   // held detections, no reprojection check or moving regions, lines by their samples, full-resolution LSD,
   // endpoint residuals.
   const std::set<std::string> expected = {
-      "dynamic.box_depth_margin_m", "dynamic.hold_frames", "dynamic.reextract_below", "dynamic.epipolar_noise_factor",
-      "dynamic.min_motion_px", "dynamic.homography_ratio", "dynamic.max_removed_share", "dynamic.reprojection",
-      "dynamic.moving_region_min_points", "dynamic.moving_region_epipolar", "detector.previous_frame",
-      "lines.epipolar_max_line_angle_deg", "lines.half_resolution", "lines.residual"};
+      "dynamic.box_depth_margin_m",     "dynamic.hold_frames",     "dynamic.reextract_below",
+      "dynamic.epipolar_noise_factor",  "dynamic.min_motion_px",   "dynamic.homography_ratio",
+      "dynamic.max_removed_share",      "dynamic.reprojection",    "dynamic.moving_region_min_points",
+      "dynamic.moving_region_epipolar", "detector.previous_frame", "lines.epipolar_max_line_angle_deg",
+      "lines.half_resolution",          "lines.residual"};
   EXPECT_EQ(changed, expected);
   EXPECT_EQ(b.at("dynamic.epipolar_threshold_px"), "1");
   EXPECT_EQ(b.at("dynamic.use_masks"), "false");
@@ -118,8 +119,8 @@ TEST(MethodPresets, PreviousFrameDetectionsCleanTheNextFrame) {
       } else if (i == 0) {
         EXPECT_TRUE(out.detections.empty()) << "the first frame has no earlier detections";
       } else {
-        EXPECT_EQ(boxes(out.detections), boxes(given[i - 1])) << "frame " << i << " is cleaned with frame " << i - 1
-                                                              << "'s boxes";
+        EXPECT_EQ(boxes(out.detections), boxes(given[i - 1]))
+            << "frame " << i << " is cleaned with frame " << i - 1 << "'s boxes";
         EXPECT_NE(boxes(given[i]), boxes(given[i - 1])) << "the people moved between the frames";
       }
     }

@@ -43,12 +43,13 @@ fs::path renderWalking(const test::TempDir& dir) {
   // Beside the cache (same file system, so the rename is atomic), named after this test's unique folder.
   const fs::path seq = ec ? dir.path() / "seq" : cache.parent_path() / ("rendering_" + dir.path().filename().string());
   std::string out;
-  EXPECT_EQ(test::runCommand(program() + " sim --preset walking_xyz --seconds 2 --out " + seq.string(), out, true), 0) << out;
+  EXPECT_EQ(test::runCommand(program() + " sim --preset walking_xyz --seconds 2 --out " + seq.string(), out, true), 0)
+      << out;
   if (seq.parent_path() == dir.path()) return seq;
   fs::rename(seq, cache, ec);
   if (!ec) return cache;
   if (!fs::exists(cache / "meta.json")) return seq;  // left beside the cache; the next run renders again
-  fs::remove_all(seq, ec);  // another test was first
+  fs::remove_all(seq, ec);                           // another test was first
   return cache;
 }
 
@@ -100,9 +101,10 @@ TEST(Ply, RoundTripAndStrictReading) {
   ASSERT_EQ(a.vertices.size(), 2u);
   EXPECT_EQ(a.vertices[1].x, 1.5f);
   EXPECT_FALSE(a.has_edge_element);
-  expectRejected("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
-                 "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n0 0 1 255 0 0\n",
-                 "an ASCII body with a missing vertex");
+  expectRejected(
+      "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n0 0 1 255 0 0\n",
+      "an ASCII body with a missing vertex");
 }
 
 TEST(ReportOutputs, RunWritesFramesMapDenseCloudAndMasksThatMatchStats) {
@@ -153,7 +155,8 @@ TEST(ReportOutputs, RunWritesFramesMapDenseCloudAndMasksThatMatchStats) {
   ASSERT_GT(d.vertices.size(), 10 * static_cast<std::size_t>(points));
   std::set<std::tuple<long, long, long>> voxels;
   for (const auto& v : d.vertices)
-    voxels.insert({std::lround(std::floor(v.x / 0.01)), std::lround(std::floor(v.y / 0.01)), std::lround(std::floor(v.z / 0.01))});
+    voxels.insert({std::lround(std::floor(v.x / 0.01)), std::lround(std::floor(v.y / 0.01)),
+                   std::lround(std::floor(v.z / 0.01))});
   // A voxel's mean lies inside it; rounding to float can move it over a face only rarely.
   EXPECT_GT(voxels.size(), d.vertices.size() * 99 / 100);
 
@@ -210,7 +213,10 @@ TEST(ReportBrowser, PageOpensWithoutErrorsAndDrawsMapPlotsAndFrames) {
   const fs::path aware = dir.path() / "aware", never = dir.path() / "never", compare = dir.path() / "compare.html";
   ASSERT_EQ(test::runCommand(runArgs(seq, aware) + " --save-frames 15 --report", out, true), 0) << out;
   ASSERT_EQ(test::runCommand(runArgs(seq, never) + " --lines never", out, true), 0) << out;
-  ASSERT_EQ(test::runCommand(program() + " report " + aware.string() + " " + never.string() + " --out " + compare.string(), out, true), 0)
+  ASSERT_EQ(
+      test::runCommand(program() + " report " + aware.string() + " " + never.string() + " --out " + compare.string(),
+                       out, true),
+      0)
       << out;
   const char* shot_env = std::getenv("ILSLAM_REPORT_SCREENSHOT");
   for (const auto& [page, runs] : {std::pair{aware / "report.html", 1}, std::pair{compare, 2}}) {

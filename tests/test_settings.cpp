@@ -150,9 +150,9 @@ TEST(SettingsFile, EveryDeclaredSettingRoundTripsWithANonDefaultValue) {
 TEST(SettingsFile, TextWithQuotesColonsAndNewlinesRoundTrips) {
   test::TempDir dir;
   SystemSettings s;
-  for (const std::string& t : {std::string("my \"cam\": v2\nsecond line"), std::string("# not a comment"),
-                              std::string("  spaces, [brackets], {braces} & *star"), std::string("null"),
-                              std::string("")}) {
+  for (const std::string& t :
+       {std::string("my \"cam\": v2\nsecond line"), std::string("# not a comment"),
+        std::string("  spaces, [brackets], {braces} & *star"), std::string("null"), std::string("")}) {
     s.camera.name = t.empty() ? "x" : t;
     s.detector.model = "/models/" + t + "/yolo: \"v8\".onnx";
     const SystemSettings back = SystemSettings::load(dir.write("s.yaml", s.toYaml()));
@@ -205,15 +205,16 @@ TEST(SettingsFile, BadValuesNameTheFileLineAndKey) {
     } else {
       text += section + ":\n  " + key + ": " + value + "\n";
     }
-    const auto line = section == "camera" ? 1 + std::count(text.begin(), text.begin() + text.find("  " + key + ": "), '\n')
-                                          : 10;
+    const auto line =
+        section == "camera" ? 1 + std::count(text.begin(), text.begin() + text.find("  " + key + ": "), '\n') : 10;
     const std::string msg = loadError(dir, text);
     const std::string where = "bad.yaml:" + std::to_string(line) + ": " + name + ": expected ";
     EXPECT_NE(msg.find(where), std::string::npos) << name << ": " << value << " gives '" << msg << "'";
     EXPECT_NE(msg.find("got "), std::string::npos) << msg;
   }
   // The bad item of a list is the line named.
-  EXPECT_NE(loadError(dir, kCamera + "dynamic:\n  classes:\n    - person\n    - persn\n").find("bad.yaml:12: dynamic.classes"),
+  EXPECT_NE(loadError(dir, kCamera + "dynamic:\n  classes:\n    - person\n    - persn\n")
+                .find("bad.yaml:12: dynamic.classes"),
             std::string::npos);
   // A section that is not a map.
   EXPECT_NE(loadError(dir, kCamera + "orb: 5\n").find("bad.yaml:9: orb: expected a map"), std::string::npos);
@@ -229,9 +230,10 @@ TEST(SettingsFile, TypoKeysAreRejectedWithASuggestion) {
   EXPECT_NE(loadError(dir, kCamera + "orb:\n  featurs: 900\n")
                 .find("bad.yaml:10: orb.featurs: unknown setting (did you mean 'features'?)"),
             std::string::npos);
-  EXPECT_NE(loadError(dir, kCamera + "dynamic:\n  enabled: true\n  epipolar_treshold_px: 2\n")
-                .find("bad.yaml:11: dynamic.epipolar_treshold_px: unknown setting (did you mean 'epipolar_threshold_px'?)"),
-            std::string::npos);
+  EXPECT_NE(
+      loadError(dir, kCamera + "dynamic:\n  enabled: true\n  epipolar_treshold_px: 2\n")
+          .find("bad.yaml:11: dynamic.epipolar_treshold_px: unknown setting (did you mean 'epipolar_threshold_px'?)"),
+      std::string::npos);
   EXPECT_NE(loadError(dir, kCamera + "trackng:\n  ba_window: 3\n")
                 .find("bad.yaml:9: trackng: unknown section (did you mean 'tracking'?)"),
             std::string::npos);
@@ -315,9 +317,9 @@ TEST(SettingsFile, OrbSlamTumSettingsLoadWithOrbSlamFormulasAndReportIgnoredKeys
   EXPECT_EQ(s.camera.name, "TUM3");
   EXPECT_DOUBLE_EQ(s.camera.depth_factor, 5000.0);
   EXPECT_TRUE(s.camera.rgb_order);
-  EXPECT_DOUBLE_EQ(s.virtual_baseline_m, 40.0 / 535.4);             // bf / fx
-  EXPECT_DOUBLE_EQ(s.depth_threshold_m, 40.0 * 40.0 / 535.4);       // ThDepth * bf / fx, ORB-SLAM's mThDepth
-  EXPECT_EQ(s.tracking.max_frames_between_keyframes, 30);          // fps, ORB-SLAM's mMaxFrames
+  EXPECT_DOUBLE_EQ(s.virtual_baseline_m, 40.0 / 535.4);        // bf / fx
+  EXPECT_DOUBLE_EQ(s.depth_threshold_m, 40.0 * 40.0 / 535.4);  // ThDepth * bf / fx, ORB-SLAM's mThDepth
+  EXPECT_EQ(s.tracking.max_frames_between_keyframes, 30);      // fps, ORB-SLAM's mMaxFrames
   EXPECT_EQ(s.orb.features, 1000);
   EXPECT_DOUBLE_EQ(s.orb.scale_factor, 1.2);
   EXPECT_EQ(s.orb.levels, 8);
@@ -347,12 +349,13 @@ TEST(SettingsFile, OrbSlamTumSettingsLoadWithOrbSlamFormulasAndReportIgnoredKeys
 
 TEST(SettingsFile, OrbSlam3Version1KeysLoad) {
   test::TempDir dir;
-  const SystemSettings s = SystemSettings::load(dir.write(
-      "TUM1.yaml", "%YAML:1.0\nFile.version: \"1.0\"\nCamera.type: \"PinHole\"\nCamera1.fx: 517.306408\n"
-                   "Camera1.fy: 516.469215\nCamera1.cx: 318.643040\nCamera1.cy: 255.313989\nCamera1.k1: 0.262383\n"
-                   "Camera1.k2: -0.953104\nCamera1.p1: -0.005358\nCamera1.p2: 0.002628\nCamera1.k3: 1.163314\n"
-                   "Camera.width: 640\nCamera.height: 480\nCamera.fps: 30\nCamera.RGB: 1\nStereo.ThDepth: 40.0\n"
-                   "Stereo.b: 0.07732\nRGBD.DepthMapFactor: 5000.0\n"));
+  const SystemSettings s = SystemSettings::load(
+      dir.write("TUM1.yaml",
+                "%YAML:1.0\nFile.version: \"1.0\"\nCamera.type: \"PinHole\"\nCamera1.fx: 517.306408\n"
+                "Camera1.fy: 516.469215\nCamera1.cx: 318.643040\nCamera1.cy: 255.313989\nCamera1.k1: 0.262383\n"
+                "Camera1.k2: -0.953104\nCamera1.p1: -0.005358\nCamera1.p2: 0.002628\nCamera1.k3: 1.163314\n"
+                "Camera.width: 640\nCamera.height: 480\nCamera.fps: 30\nCamera.RGB: 1\nStereo.ThDepth: 40.0\n"
+                "Stereo.b: 0.07732\nRGBD.DepthMapFactor: 5000.0\n"));
   EXPECT_DOUBLE_EQ(s.camera.fx, 517.306408);
   EXPECT_DOUBLE_EQ(s.camera.distortion[4], 1.163314);
   EXPECT_DOUBLE_EQ(s.virtual_baseline_m, 0.07732);
@@ -368,11 +371,18 @@ TEST(SettingsFile, MalformedOrbSlamValuesNameTheFileLineAndKey) {
     const int line = 1 + std::count(t.begin(), t.begin() + at, '\n');
     return std::make_pair(loadError(dir, t, "orb.yaml"), "orb.yaml:" + std::to_string(line) + ": " + key + ": ");
   };
-  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{
-           {"Camera.fx", "abc"}, {"Camera.fx", "1e308"}, {"Camera.width", "1e12"}, {"ORBextractor.nLevels", "100"},
-           {"ORBextractor.scaleFactor", ".inf"}, {"ORBextractor.iniThFAST", "-1"}, {"Camera.bf", "-40"},
-           {"ThDepth", ".nan"}, {"Camera.RGB", "2"}, {"Camera.fps", "[30]"}, {"Camera.type", "KannalaBrandt8"},
-           {"DepthMapFactor", "0"}}) {
+  for (const auto& [key, value] : std::vector<std::pair<std::string, std::string>>{{"Camera.fx", "abc"},
+                                                                                   {"Camera.fx", "1e308"},
+                                                                                   {"Camera.width", "1e12"},
+                                                                                   {"ORBextractor.nLevels", "100"},
+                                                                                   {"ORBextractor.scaleFactor", ".inf"},
+                                                                                   {"ORBextractor.iniThFAST", "-1"},
+                                                                                   {"Camera.bf", "-40"},
+                                                                                   {"ThDepth", ".nan"},
+                                                                                   {"Camera.RGB", "2"},
+                                                                                   {"Camera.fps", "[30]"},
+                                                                                   {"Camera.type", "KannalaBrandt8"},
+                                                                                   {"DepthMapFactor", "0"}}) {
     const auto [msg, where] = withLine(key, value);
     EXPECT_NE(msg.find(where), std::string::npos) << key << ": " << value << " gives '" << msg << "'";
     EXPECT_EQ(msg.find("not an InputError"), std::string::npos) << msg;
@@ -402,7 +412,8 @@ TEST(SettingsDocs, ConfigurationMdHasTheGeneratedTables) {
       changed = true;
     } else {
       ADD_FAILURE() << "docs/configuration.md's " << name << " table is out of date: run "
-                    << "ILSLAM_UPDATE_DOCS=1 ilslam_tests --gtest_filter=SettingsDocs.*\nexpected:\n" << table;
+                    << "ILSLAM_UPDATE_DOCS=1 ilslam_tests --gtest_filter=SettingsDocs.*\nexpected:\n"
+                    << table;
     }
   }
   if (changed) std::ofstream(file) << doc;

@@ -134,9 +134,10 @@ TEST(Sim, StaticPixelsWarpIntoNeighboursWithSmallPhotometricError) {
     Eigen::Isometry3d off = T_ji;
     off.linear() = Eigen::AngleAxisd(0.1 * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix() * off.linear();
     const double mean_abs_off = warpError(off, n_off);
-    std::printf("warp photometric error %s sensor effects: %.3f grey levels over %d pixels (%.3f with the pose off "
-                "by 0.1 deg)\n",
-                noisy ? "with" : "without", mean_abs, n, mean_abs_off);
+    std::printf(
+        "warp photometric error %s sensor effects: %.3f grey levels over %d pixels (%.3f with the pose off "
+        "by 0.1 deg)\n",
+        noisy ? "with" : "without", mean_abs, n, mean_abs_off);
     ASSERT_GT(n, 10000);
     // Without sensor effects what remains is resampling: bilinear interpolation of the 8-bit image at sub-pixel
     // positions and texture filtering at another distance.

@@ -59,9 +59,10 @@ TEST(SimHard, CloseWalkerBoxesCoverMostOfTheImageForOverASecond) {
   o.rgb_sensor.enabled = false;  // coverage only: skip the sensor work
   o.depth_sensor.enabled = false;
   const SimResult r = renderSequence(o, dir.path());
-  std::printf("close_walkers: masks: max %.1f %%, longest stretch >= 60 %% %.2f s; boxes: max %.1f %%, longest "
-              "stretch >= 60 %% %.2f s\n",
-              100 * r.max_coverage, r.longest_over_60_s, 100 * r.max_box_coverage, r.longest_box_over_60_s);
+  std::printf(
+      "close_walkers: masks: max %.1f %%, longest stretch >= 60 %% %.2f s; boxes: max %.1f %%, longest "
+      "stretch >= 60 %% %.2f s\n",
+      100 * r.max_coverage, r.longest_over_60_s, 100 * r.max_box_coverage, r.longest_box_over_60_s);
   // The issue's measure is boxes over 60 % of the image for a second or more. Reached so far (docs/sim.md): boxes
   // up to 78 %, over 60 % for 0.44 s; masks up to 57 %. TODO(issue 17): longer stands facing the camera, then 1.0.
   EXPECT_GE(r.longest_box_over_60_s, 0.3);
@@ -71,8 +72,7 @@ TEST(SimHard, CloseWalkerBoxesCoverMostOfTheImageForOverASecond) {
   // The masks agree with the reported coverage.
   const auto ds = TumDataset::open(dir.path());
   int over_half = 0;
-  for (std::size_t k = 0; k < ds.size(); ++k)
-    over_half += cv::countNonZero(mask(dir.path(), ds, k)) >= 0.5 * 320 * 240;
+  for (std::size_t k = 0; k < ds.size(); ++k) over_half += cv::countNonZero(mask(dir.path(), ds, k)) >= 0.5 * 320 * 240;
   EXPECT_GE(over_half, 10);
 }
 
@@ -208,7 +208,7 @@ TEST(SimHard, MovingPeopleBlurAlongTheirOwnMotion) {
   const Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   const cv::Mat still = rgbSensor(colour, depth, cam, T, T, T, 0, o, 1);
   const cv::Mat moving = rgbSensor(colour, depth, cam, T, T, T, 0, o, 1, &people);
-  EXPECT_EQ(still.at<cv::Vec3b>(100, 150)[0], 255);  // a still camera alone: sharp
+  EXPECT_EQ(still.at<cv::Vec3b>(100, 150)[0], 255);   // a still camera alone: sharp
   EXPECT_LT(moving.at<cv::Vec3b>(100, 150)[0], 140);  // spread over about 5 px
   EXPECT_GT(moving.at<cv::Vec3b>(100, 147)[0], still.at<cv::Vec3b>(100, 147)[0] + 10);
 }

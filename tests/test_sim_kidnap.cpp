@@ -108,12 +108,20 @@ TEST(SimKidnap, GapHasNoFramesAndTheCameraMovesOnMeanwhile) {
 }
 
 TEST(SimKidnap, BadValuesAreClearErrors) {
-  const std::pair<const char*, const char*> bad[] = {
-      {"abc", "expected START:DURATION"}, {"5", "expected START:DURATION"},  {"5:x", "expected START:DURATION"},
-      {"5:2:1", "expected START:DURATION"}, {"-1:2", "START must be > 0"},   {"0:2", "START must be > 0"},
-      {"1:0", "DURATION must be > 0"},     {"1:-2", "DURATION must be > 0"}, {"nan:1", "finite"},
-      {"1:inf", "finite"},                 {"1:2,2.5:1", "overlap"},         {"4:1,1:2,2.5:1", "overlap"},
-      {"1:2,3:1", "overlap"},              {"1:2,,5:1", "empty item"}};
+  const std::pair<const char*, const char*> bad[] = {{"abc", "expected START:DURATION"},
+                                                     {"5", "expected START:DURATION"},
+                                                     {"5:x", "expected START:DURATION"},
+                                                     {"5:2:1", "expected START:DURATION"},
+                                                     {"-1:2", "START must be > 0"},
+                                                     {"0:2", "START must be > 0"},
+                                                     {"1:0", "DURATION must be > 0"},
+                                                     {"1:-2", "DURATION must be > 0"},
+                                                     {"nan:1", "finite"},
+                                                     {"1:inf", "finite"},
+                                                     {"1:2,2.5:1", "overlap"},
+                                                     {"4:1,1:2,2.5:1", "overlap"},
+                                                     {"1:2,3:1", "overlap"},
+                                                     {"1:2,,5:1", "empty item"}};
   for (const auto& [text, needle] : bad) {
     try {
       parseKidnaps(text);
@@ -223,11 +231,11 @@ TEST(SimDesk, LoopDeskFollowsTheRealPathThroughATexturedScene) {
     std::vector<cv::KeyPoint> kps;
     cv::Mat desc;
     orb.extract(gray, kps, desc);
-    const int upper = static_cast<int>(
-        std::count_if(kps.begin(), kps.end(), [](const cv::KeyPoint& k) { return k.pt.y < 240; }));
+    const int upper =
+        static_cast<int>(std::count_if(kps.begin(), kps.end(), [](const cv::KeyPoint& k) { return k.pt.y < 240; }));
     // Corners found at the extractor's first FAST threshold (20), not with the lowered one of plain cells.
-    const int strong = static_cast<int>(
-        std::count_if(kps.begin(), kps.end(), [](const cv::KeyPoint& k) { return k.response >= 20; }));
+    const int strong =
+        static_cast<int>(std::count_if(kps.begin(), kps.end(), [](const cv::KeyPoint& k) { return k.response >= 20; }));
     const double with_depth = static_cast<double>(cv::countNonZero(f.depth > 0)) / f.depth.total();
     figures += fmt::format("t={:.1f}: {} keypoints ({} upper half, {} with FAST score >= 20), depth {:.0f} %\n",
                            f.timestamp - ds.record(0).rgb_stamp, kps.size(), upper, strong, 100 * with_depth);
@@ -246,7 +254,7 @@ TEST(KidnapRecovery, DelayCountsFromTheFirstFramePastTheGapUntilTheNextGap) {
   const double t0 = 100.0;
   std::vector<double> frames;
   for (int k = 0; k < 300; ++k) frames.push_back(t0 + k * 0.1);  // 30 s at 10 Hz
-  const std::vector<FrameGap> gaps = {{20, 3}, {5, 2}};           // given out of order
+  const std::vector<FrameGap> gaps = {{20, 3}, {5, 2}};          // given out of order
   EXPECT_TRUE(insideGap(gaps, t0, t0 + 5.0));
   EXPECT_FALSE(insideGap(gaps, t0, t0 + 7.0));  // [start, end)
   std::erase_if(frames, [&](double s) { return insideGap(gaps, t0, s); });

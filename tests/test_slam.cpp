@@ -10,8 +10,8 @@
 
 #include "eval/ate.hpp"
 #include "feature/orb_extractor.hpp"
-#include "helpers/sensor.hpp"
 #include "helpers/rendered_sequence.hpp"
+#include "helpers/sensor.hpp"
 #include "helpers/temp_dir.hpp"
 #include "ilslam/system.hpp"
 #include "io/trajectory_io.hpp"
@@ -87,10 +87,10 @@ TEST(SlamMaths, ResidualJacobiansMatchNumericDifferentiation) {
   using R3 = ReprojectionResidual<3>;
   using R2 = ReprojectionResidual<2>;
   using P3 = PoseOnlyResidual<3>;
-  compare(R3::create(obs, 0.8, k),
-          new ceres::NumericDiffCostFunction<R3, ceres::CENTRAL, 3, 6, 3>(new R3(obs, 0.8, k)), {pose, point}, 3);
-  compare(R2::create(obs, 0.8, k),
-          new ceres::NumericDiffCostFunction<R2, ceres::CENTRAL, 2, 6, 3>(new R2(obs, 0.8, k)), {pose, point}, 2);
+  compare(R3::create(obs, 0.8, k), new ceres::NumericDiffCostFunction<R3, ceres::CENTRAL, 3, 6, 3>(new R3(obs, 0.8, k)),
+          {pose, point}, 3);
+  compare(R2::create(obs, 0.8, k), new ceres::NumericDiffCostFunction<R2, ceres::CENTRAL, 2, 6, 3>(new R2(obs, 0.8, k)),
+          {pose, point}, 2);
   const Eigen::Vector3d pw(point[0], point[1], point[2]);
   compare(P3::create(pw, obs, 0.8, k),
           new ceres::NumericDiffCostFunction<P3, ceres::CENTRAL, 3, 6>(new P3(pw, obs, 0.8, k)), {pose}, 3);

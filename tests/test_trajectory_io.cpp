@@ -34,11 +34,11 @@ TEST(TrajectoryIo, ReadsTumVariantsAndReportsProblems) {
   const auto f = dir.write("est.txt",
                            "# comment\n"
                            "2.0 1 0 0 0 0 0 1\n"
-                           "1.0,0,0,0,0,0,0,1\n"                 // comma separated, out of order
-                           "3.0 nan 0 0 0 0 0 1\n"               // NaN: skipped
-                           "4.0 1 1 1 0 0 0 0\n"                 // zero quaternion: skipped
-                           "5.0 1 1 1 0 0 0 2\n"                 // non-unit quaternion: normalised
-                           "2.0 7 0 0 0 0 0 1\n");               // repeated stamp: later line wins
+                           "1.0,0,0,0,0,0,0,1\n"    // comma separated, out of order
+                           "3.0 nan 0 0 0 0 0 1\n"  // NaN: skipped
+                           "4.0 1 1 1 0 0 0 0\n"    // zero quaternion: skipped
+                           "5.0 1 1 1 0 0 0 2\n"    // non-unit quaternion: normalised
+                           "2.0 7 0 0 0 0 0 1\n");  // repeated stamp: later line wins
   Warnings w;
   const auto t = readTrajectory(f, &w);
   ASSERT_EQ(t.size(), 3u);

@@ -118,8 +118,9 @@ TEST(TumDataset, SizeMismatchBetweenRgbAndDepthIsAnError) {
 TEST(TumDataset, NonIncreasingStampsWarnAndAreSorted) {
   test::TempDir dir;
   writeSequence(dir, 3);
-  dir.write("rgb.txt", std::string(kRgbHeader) + "100.066667 rgb/100.066667.png\n100.000000 rgb/100.000000.png\n"
-                                                 "100.033333 rgb/100.033333.png\n");
+  dir.write("rgb.txt", std::string(kRgbHeader) +
+                           "100.066667 rgb/100.066667.png\n100.000000 rgb/100.000000.png\n"
+                           "100.033333 rgb/100.033333.png\n");
   const auto ds = TumDataset::open(dir.path());
   ASSERT_EQ(ds.size(), 3u);
   EXPECT_LT(ds.record(0).rgb_stamp, ds.record(1).rgb_stamp);
@@ -130,8 +131,9 @@ TEST(TumDataset, NonIncreasingStampsWarnAndAreSorted) {
 TEST(TumDataset, RgbWithoutDepthPartnerWarnsAndNoneAtAllIsAnError) {
   test::TempDir dir;
   writeSequence(dir, 3);
-  dir.write("rgb.txt", std::string(kRgbHeader) + "100.000000 rgb/100.000000.png\n100.033333 rgb/100.033333.png\n"
-                                                 "100.066667 rgb/100.066667.png\n200.0 rgb/late.png\n");
+  dir.write("rgb.txt", std::string(kRgbHeader) +
+                           "100.000000 rgb/100.000000.png\n100.033333 rgb/100.033333.png\n"
+                           "100.066667 rgb/100.066667.png\n200.0 rgb/late.png\n");
   const auto ds = TumDataset::open(dir.path());
   EXPECT_EQ(ds.size(), 3u);
   EXPECT_TRUE(ds.warnings().contains("rgb.txt:7: 1 of 4 rgb images have no depth image")) << ds.warnings().all()[0];
@@ -147,8 +149,8 @@ TEST(TumDataset, UsesAnAssociationsFileWhenGiven) {
   const auto ds = TumDataset::open(dir.path());
   std::string text = "# t_rgb rgb t_depth depth\n";
   for (std::size_t k = 0; k < 2; ++k)
-    text += cv::format("%.6f %s %.6f %s\n", ds.record(k).rgb_stamp, ds.record(k).rgb.c_str(),
-                       ds.record(k).depth_stamp, ds.record(k).depth.c_str());
+    text += cv::format("%.6f %s %.6f %s\n", ds.record(k).rgb_stamp, ds.record(k).rgb.c_str(), ds.record(k).depth_stamp,
+                       ds.record(k).depth.c_str());
   dir.write("associations.txt", text);
   DatasetOptions opt;
   opt.associations = "associations.txt";

@@ -31,7 +31,8 @@ TEST(YoloV8, FindsTheListedPeopleInRealPhotos) {
   const auto vt = det.detect(cv::imread((shared / "images/vtest_200.png").string()));
   EXPECT_EQ(std::count_if(vt.begin(), vt.end(), [](const Detection& d) { return d.class_name == "person"; }), 7);
   const auto messi = det.detect(cv::imread((shared / "images/messi5.jpg").string()));
-  EXPECT_TRUE(std::any_of(messi.begin(), messi.end(), [](const Detection& d) { return d.class_name == "sports ball"; }));
+  EXPECT_TRUE(
+      std::any_of(messi.begin(), messi.end(), [](const Detection& d) { return d.class_name == "sports ball"; }));
 }
 
 TEST(YoloV8, SegmentationMasksCoverThePersonInsideItsBox) {
@@ -51,9 +52,9 @@ TEST(YoloV8, SegmentationMasksCoverThePersonInsideItsBox) {
     const cv::Rect box(cv::Point(static_cast<int>(std::floor(d.box.x)), static_cast<int>(std::floor(d.box.y))),
                        cv::Point(static_cast<int>(std::ceil(d.box.br().x)), static_cast<int>(std::ceil(d.box.br().y))));
     const double inside = cv::countNonZero(d.mask(box & cv::Rect(0, 0, img.cols, img.rows)));
-    EXPECT_EQ(inside, cv::countNonZero(d.mask));     // nothing outside the box
-    EXPECT_GT(inside / box.area(), 0.25);            // a person fills a good part of its box
-    EXPECT_LT(inside / box.area(), 0.95);            // but not all of it: background survives
+    EXPECT_EQ(inside, cv::countNonZero(d.mask));  // nothing outside the box
+    EXPECT_GT(inside / box.area(), 0.25);         // a person fills a good part of its box
+    EXPECT_LT(inside / box.area(), 0.95);         // but not all of it: background survives
   }
 }
 

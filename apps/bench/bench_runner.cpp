@@ -31,7 +31,12 @@ std::string folderName(const std::string& name) {
 
 std::vector<std::string> cellArguments(const Suite& suite, const fs::path& sequence, const MethodSpec& method,
                                        const fs::path& cell_dir, const std::vector<std::string>& sequence_args) {
-  std::vector<std::string> a = {"run", "--dataset", sequence.string(), "--out", cell_dir.string(), "--max-frames",
+  std::vector<std::string> a = {"run",
+                                "--dataset",
+                                sequence.string(),
+                                "--out",
+                                cell_dir.string(),
+                                "--max-frames",
                                 std::to_string(suite.max_frames)};
   if (suite.deterministic) a.push_back("--deterministic");
   a.insert(a.end(), sequence_args.begin(), sequence_args.end());
@@ -206,7 +211,8 @@ BenchResult runSuite(const Suite& suite, const BenchOptions& o) {
         std::string what = c.error;
         if (c.ok) {
           const auto& st = c.stats;
-          what = st.contains("ate") ? fmt::format("ATE {:.1f} mm", 1000 * st["ate"].value("rmse", 0.0)) : "no ground truth";
+          what = st.contains("ate") ? fmt::format("ATE {:.1f} mm", 1000 * st["ate"].value("rmse", 0.0))
+                                    : "no ground truth";
           what += fmt::format(", {} of {} frames tracked", st.value("frames_tracked", 0), st.value("frames", 0));
         }
         o.report(fmt::format("[{}/{}] {} / {} / run {}: {} ({:.0f} s)", ++done, pending.size(), c.sequence, c.method,

@@ -14,28 +14,28 @@
 namespace ilslam::bench {
 
 struct BenchOptions {
-  std::filesystem::path program;     // the `ilslam` program that runs each cell
-  std::filesystem::path data_dir;    // sim sequences are rendered here
-  std::filesystem::path out_dir;     // cells/, cells.csv, summary.csv, tables.md
-  std::filesystem::path shared_dir;  // models, person photos and TUM paths for rendering
-  int jobs = 1;                      // cells run at once
+  std::filesystem::path program;                   // the `ilslam` program that runs each cell
+  std::filesystem::path data_dir;                  // sim sequences are rendered here
+  std::filesystem::path out_dir;                   // cells/, cells.csv, summary.csv, tables.md
+  std::filesystem::path shared_dir;                // models, person photos and TUM paths for rendering
+  int jobs = 1;                                    // cells run at once
   std::function<bool()> stop_requested;            // polled: stops launching cells and interrupts running ones
   std::function<void(const std::string&)> report;  // one line per event (rendered, cell done, failed)
 };
 
 struct CellResult {
   std::string sequence, method;
-  int run = 0;                       // 1..runs
+  int run = 0;  // 1..runs
   std::filesystem::path dir;
-  bool ok = false, reused = false;   // reused: complete from an earlier invocation
-  std::string error;                 // a failed cell: its exit status and the last line of its log
-  nlohmann::json stats;              // the run's stats.json
+  bool ok = false, reused = false;  // reused: complete from an earlier invocation
+  std::string error;                // a failed cell: its exit status and the last line of its log
+  nlohmann::json stats;             // the run's stats.json
 };
 
 struct BenchResult {
-  std::vector<CellResult> cells;     // in suite order: sequence, method, run
+  std::vector<CellResult> cells;  // in suite order: sequence, method, run
   std::size_t ran = 0, reused = 0, failed = 0;
-  bool interrupted = false;          // some cells were not run (stop requested)
+  bool interrupted = false;  // some cells were not run (stop requested)
 };
 
 // The folder name used for a sequence or method name ("fr3/w/xyz" -> "fr3_w_xyz").

@@ -23,9 +23,11 @@ double number(const nlohmann::json& j, std::initializer_list<const char*> path) 
 }
 
 std::string displayName(const std::string& method) {
-  static const std::map<std::string, std::string> names = {
-      {"orbslam3", "ORB-SLAM3-like"}, {"o3l", "O3L"}, {"aware", "aware (ours)"}, {"paper", "paper preset"},
-      {"no-loop", "aware, --no-loop"}};
+  static const std::map<std::string, std::string> names = {{"orbslam3", "ORB-SLAM3-like"},
+                                                           {"o3l", "O3L"},
+                                                           {"aware", "aware (ours)"},
+                                                           {"paper", "paper preset"},
+                                                           {"no-loop", "aware, --no-loop"}};
   const auto it = names.find(method);
   return it == names.end() ? method : it->second;
 }
@@ -114,8 +116,9 @@ std::string rowsPerSequence(const Suite& suite, const BenchResult& r,
                             const std::function<std::string(const std::vector<const CellResult*>&)>& cellText) {
   std::string t;
   for (const auto& q : suite.sequences) {
-    t += "| " + q.name + " |";
-    for (const auto& m : suite.methods) t += " " + cellText(cellsOf(r, q.name, m.name)) + " |";
+    // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) about `"literal" + std::string&&` here.
+    t.append("| ").append(q.name).append(" |");
+    for (const auto& m : suite.methods) t.append(" ").append(cellText(cellsOf(r, q.name, m.name))).append(" |");
     t += "\n";
   }
   return t;
@@ -177,8 +180,7 @@ std::string kidnapTable(const Suite& suite, const BenchResult& r) {
                ? c.stats["kidnaps"]
                : nlohmann::json::array();
   };
-  if (std::none_of(r.cells.begin(), r.cells.end(), [&](const CellResult& c) { return !gapsOf(c).empty(); }))
-    return "";
+  if (std::none_of(r.cells.begin(), r.cells.end(), [&](const CellResult& c) { return !gapsOf(c).empty(); })) return "";
   auto delay = [](const nlohmann::json& g, const char* key) { return number(g, {key}); };
   std::string t = "\n## Kidnap: seconds from coming back to relocalising (run 1; every gap of the trial)\n\n" +
                   methodColumnsHeader(suite) + rowsPerSequence(suite, r, [&](const auto& cells) {
@@ -186,9 +188,9 @@ std::string kidnapTable(const Suite& suite, const BenchResult& r) {
                     if (!cells.empty())
                       for (const auto& g : gapsOf(*cells.front())) {
                         const double d = delay(g, "relocalised_after_s"), e = delay(g, "relocalisation_error_m");
-                        std::string one = std::isfinite(d)                               ? fmt::format("{:.2f}", d)
+                        std::string one = std::isfinite(d)                             ? fmt::format("{:.2f}", d)
                                           : std::isfinite(delay(g, "new_map_after_s")) ? std::string("new map")
-                                                                                        : std::string("none");
+                                                                                       : std::string("none");
                         if (std::isfinite(e) && e > kRightRelocalisationM)
                           one += fmt::format(" ({:.0f} mm off)", 1000 * e);
                         cell += (cell.empty() ? "" : ", ") + one;
@@ -262,21 +264,20 @@ Spread spreadOf(std::vector<double> v) {
 double improvementPercent(double base, double ours) { return base != 0 ? 100.0 * (base - ours) / base : kNaN; }
 
 std::string cellsCsv(const BenchResult& r) {
-  std::string t = "sequence,method,run,ok,tracked_share,lost_events,ate_rmse_m,ate_std_m,rpe_trans_rmse_m,"
-                  "rpe_trans_std_m,rpe_rot_rmse_deg,point_line_share,ms_per_frame_median,lines_ms_per_frame,fps,"
-                  "loops_closed,loop_candidates,loop_rejected,maps,merges,relocalisations,error\n";
+  std::string t =
+      "sequence,method,run,ok,tracked_share,lost_events,ate_rmse_m,ate_std_m,rpe_trans_rmse_m,"
+      "rpe_trans_std_m,rpe_rot_rmse_deg,point_line_share,ms_per_frame_median,lines_ms_per_frame,fps,"
+      "loops_closed,loop_candidates,loop_rejected,maps,merges,relocalisations,error\n";
   for (const auto& c : r.cells) {
-    const CellFigures f = c.ok ? figuresOf(c.stats)
-                               : CellFigures{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, 0,
-                                             kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+    const CellFigures f = c.ok ? figuresOf(c.stats) : CellFigures{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN,
+                                                                  kNaN, 0,    kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
     t += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csvField(c.sequence),
                      csvField(c.method), c.run, c.ok ? 1 : 0, csvNumber(f.tracked_share),
                      c.ok ? std::to_string(f.lost_events) : "", csvNumber(f.ate_rmse), csvNumber(f.ate_std),
                      csvNumber(f.rpe_rmse), csvNumber(f.rpe_std), csvNumber(f.rpe_rot_deg),
-                     csvNumber(f.point_line_share), csvNumber(f.ms_per_frame), csvNumber(f.lines_ms),
-                     csvNumber(f.fps), csvNumber(f.loops_closed), csvNumber(f.loop_candidates),
-                     csvNumber(f.loop_rejected), csvNumber(f.maps), csvNumber(f.merges),
-                     csvNumber(f.relocalisations), csvField(c.error));
+                     csvNumber(f.point_line_share), csvNumber(f.ms_per_frame), csvNumber(f.lines_ms), csvNumber(f.fps),
+                     csvNumber(f.loops_closed), csvNumber(f.loop_candidates), csvNumber(f.loop_rejected),
+                     csvNumber(f.maps), csvNumber(f.merges), csvNumber(f.relocalisations), csvField(c.error));
   }
   return t;
 }
@@ -284,13 +285,20 @@ std::string cellsCsv(const BenchResult& r) {
 std::string summaryCsv(const Suite& suite, const BenchResult& r) {
   std::string t = "sequence,method,runs_ok,runs_failed";
   const std::vector<std::pair<const char*, double CellFigures::*>> fields = {
-      {"ate_rmse_m", &CellFigures::ate_rmse},          {"ate_std_m", &CellFigures::ate_std},
-      {"rpe_trans_rmse_m", &CellFigures::rpe_rmse},    {"rpe_trans_std_m", &CellFigures::rpe_std},
-      {"tracked_share", &CellFigures::tracked_share},  {"point_line_share", &CellFigures::point_line_share},
-      {"ms_per_frame_median", &CellFigures::ms_per_frame}, {"fps", &CellFigures::fps},
-      {"loops_closed", &CellFigures::loops_closed},    {"loop_candidates", &CellFigures::loop_candidates},
-      {"loop_rejected", &CellFigures::loop_rejected},  {"maps", &CellFigures::maps},
-      {"merges", &CellFigures::merges},                {"relocalisations", &CellFigures::relocalisations}};
+      {"ate_rmse_m", &CellFigures::ate_rmse},
+      {"ate_std_m", &CellFigures::ate_std},
+      {"rpe_trans_rmse_m", &CellFigures::rpe_rmse},
+      {"rpe_trans_std_m", &CellFigures::rpe_std},
+      {"tracked_share", &CellFigures::tracked_share},
+      {"point_line_share", &CellFigures::point_line_share},
+      {"ms_per_frame_median", &CellFigures::ms_per_frame},
+      {"fps", &CellFigures::fps},
+      {"loops_closed", &CellFigures::loops_closed},
+      {"loop_candidates", &CellFigures::loop_candidates},
+      {"loop_rejected", &CellFigures::loop_rejected},
+      {"maps", &CellFigures::maps},
+      {"merges", &CellFigures::merges},
+      {"relocalisations", &CellFigures::relocalisations}};
   for (const auto& [name, field] : fields) t += fmt::format(",{0}_median,{0}_min,{0}_max", name);
   t += "\n";
   for (const auto& q : suite.sequences)

@@ -93,9 +93,9 @@ Suite builtInSuite(const std::string& name) {
     s.methods = methods({"orbslam3", "aware", "paper"});
   } else if (name == "validation") {
     // Never tuned on (docs/sim.md "Validation split"): seeds 11-15, scene seed = seed + 10, threaded runs.
-    for (const char* p : {"walking_xyz_hard", "walking_rpy_hard", "walking_halfsphere_hard", "walking_static_hard",
-                          "sitting_xyz_hard", "close_walkers", "people_at_start", "lab_walking", "corridor_walking",
-                          "window_turn", "static_office_fr1"})
+    for (const char* p :
+         {"walking_xyz_hard", "walking_rpy_hard", "walking_halfsphere_hard", "walking_static_hard", "sitting_xyz_hard",
+          "close_walkers", "people_at_start", "lab_walking", "corridor_walking", "window_turn", "static_office_fr1"})
       for (std::uint64_t seed = 11; seed <= 15; ++seed) s.sequences.push_back(simSequence(p, 30, seed, seed + 10));
     s.methods = methods({"aware", "oracle"});
     s.runs = 5;
@@ -103,15 +103,19 @@ Suite builtInSuite(const std::string& name) {
   } else if (name == "dynamic") {
     for (const char* p : {"walking_xyz", "walking_rpy", "walking_halfsphere", "walking_static", "sitting_xyz"})
       s.sequences.push_back(simSequence(p, 30));
-    s.methods = {builtInMethod("orbslam3"), {"oracle", {"--lines", "never", "--detections", "{sequence}/detections.txt"}},
+    s.methods = {builtInMethod("orbslam3"),
+                 {"oracle", {"--lines", "never", "--detections", "{sequence}/detections.txt"}},
                  {"yolo", {"--lines", "never"}}};
   } else if (name == "backend") {
     // Loop closing, relocalisation, new maps and merging (issue 19): revisits of the office (loop_*), the real
     // fr2/desk path around two desks, a camera kidnapped twice into mapped parts of the room, a low-texture room;
     // with and without loop closing. Each sim sequence at its preset's length (docs/sim.md).
-    for (const auto& [p, seconds] : std::initializer_list<std::pair<const char*, double>>{
-             {"loop_static", 30}, {"loop_walking", 30}, {"loop_desk", 99}, {"kidnap_static", 46},
-             {"kidnap_walking", 46}, {"lowtex_walking", 30}})
+    for (const auto& [p, seconds] : std::initializer_list<std::pair<const char*, double>>{{"loop_static", 30},
+                                                                                          {"loop_walking", 30},
+                                                                                          {"loop_desk", 99},
+                                                                                          {"kidnap_static", 46},
+                                                                                          {"kidnap_walking", 46},
+                                                                                          {"lowtex_walking", 30}})
       s.sequences.push_back(simSequence(p, seconds));
     s.methods = methods({"aware", "no-loop"});
   } else if (name == "false_loops") {
@@ -127,10 +131,10 @@ Suite builtInSuite(const std::string& name) {
     // part of the room. Against the same runs without the vocabulary (the brute-force keyframe sample).
     const std::vector<std::pair<double, double>> gaps = {{21, 4}, {22, 7}, {23, 9}, {24, 3},
                                                          {25, 6}, {26, 8}, {28, 5}, {30, 7}};
-    for (auto base : {simSequence("loop_static", 40), simSequence("loop_walking", 40),
-                      simSequence("loop_static", 40, 1, 3)}) {
-      const std::string base_name = base.scene_seed ? base.sim_preset + ":scene" + std::to_string(*base.scene_seed)
-                                                    : base.sim_preset;
+    for (auto base :
+         {simSequence("loop_static", 40), simSequence("loop_walking", 40), simSequence("loop_static", 40, 1, 3)}) {
+      const std::string base_name =
+          base.scene_seed ? base.sim_preset + ":scene" + std::to_string(*base.scene_seed) : base.sim_preset;
       for (const auto& [start, duration] : gaps) {
         SequenceSpec trial = base;
         const std::string gap = fmt::format("{}:{}", start, duration);
@@ -141,9 +145,8 @@ Suite builtInSuite(const std::string& name) {
     }
     s.methods = methods({"aware", "brute-force"});
   } else {
-    throw std::invalid_argument(
-        fmt::format("unknown suite '{}': expected one of {} or a suite file (.yaml)", name,
-                    fmt::join(builtInSuiteNames(), ", ")));
+    throw std::invalid_argument(fmt::format("unknown suite '{}': expected one of {} or a suite file (.yaml)", name,
+                                            fmt::join(builtInSuiteNames(), ", ")));
   }
   return s;
 }
@@ -167,8 +170,8 @@ void checkKeys(const fs::path& file, const YAML::Node& map, const std::set<std::
   for (const auto& kv : map) {
     const std::string key = kv.first.as<std::string>();
     if (!known.count(key))
-      throw InputError(file, lineOf(kv.first), fmt::format("{}unknown key '{}': expected one of {}", where, key,
-                                                           fmt::join(known, ", ")));
+      throw InputError(file, lineOf(kv.first),
+                       fmt::format("{}unknown key '{}': expected one of {}", where, key, fmt::join(known, ", ")));
   }
 }
 
@@ -187,13 +190,16 @@ SequenceSpec parseSequence(const fs::path& file, const YAML::Node& n) {
     s.sim_preset = scalar<std::string>(file, n["sim"], "sim", "a sim preset");
     const auto presets = sim::presetNames();
     if (std::find(presets.begin(), presets.end(), s.sim_preset) == presets.end())
-      throw InputError(file, lineOf(n["sim"]), fmt::format("sim: unknown preset '{}': expected one of {}",
-                                                           s.sim_preset, fmt::join(presets, ", ")));
+      throw InputError(
+          file, lineOf(n["sim"]),
+          fmt::format("sim: unknown preset '{}': expected one of {}", s.sim_preset, fmt::join(presets, ", ")));
     if (n["seconds"]) s.seconds = scalar<double>(file, n["seconds"], "seconds", "a length in seconds");
     if (!(s.seconds > 0 && s.seconds <= 3600))
-      throw InputError(file, lineOf(n["seconds"]), fmt::format("seconds: expected 0 < seconds <= 3600, got {}", s.seconds));
+      throw InputError(file, lineOf(n["seconds"]),
+                       fmt::format("seconds: expected 0 < seconds <= 3600, got {}", s.seconds));
     if (n["seed"]) s.seed = scalar<std::uint64_t>(file, n["seed"], "seed", "a non-negative integer");
-    if (n["scene_seed"]) s.scene_seed = scalar<std::uint64_t>(file, n["scene_seed"], "scene_seed", "a non-negative integer");
+    if (n["scene_seed"])
+      s.scene_seed = scalar<std::uint64_t>(file, n["scene_seed"], "scene_seed", "a non-negative integer");
     s.name = s.seed == 1 && !s.scene_seed ? s.sim_preset : fmt::format("{}:{}", s.sim_preset, s.seed);
   } else {
     throw InputError(file, lineOf(n), "sequence: expected 'sim: PRESET' or 'dataset: FOLDER'");
@@ -202,7 +208,8 @@ SequenceSpec parseSequence(const fs::path& file, const YAML::Node& n) {
   if (n["args"]) {
     if (!n["args"].IsSequence())
       throw InputError(file, lineOf(n["args"]), "args: expected a list of `ilslam run` options, e.g. [--kidnap, 24:5]");
-    for (const auto& a : n["args"]) s.run_args.push_back(scalar<std::string>(file, a, "args", "an option or its value"));
+    for (const auto& a : n["args"])
+      s.run_args.push_back(scalar<std::string>(file, a, "args", "an option or its value"));
   }
   return s;
 }
@@ -222,7 +229,8 @@ MethodSpec parseMethod(const fs::path& file, const YAML::Node& n) {
   m.name = scalar<std::string>(file, n["name"], "name", "a name");
   if (n["args"]) {
     if (!n["args"].IsSequence())
-      throw InputError(file, lineOf(n["args"]), "args: expected a list of `ilslam run` options, e.g. [--lines, always]");
+      throw InputError(file, lineOf(n["args"]),
+                       "args: expected a list of `ilslam run` options, e.g. [--lines, always]");
     for (const auto& a : n["args"]) m.args.push_back(scalar<std::string>(file, a, "args", "an option or its value"));
   }
   return m;
@@ -246,8 +254,10 @@ Suite loadSuite(const fs::path& file) {
   if (root["runs"]) s.runs = scalar<int>(file, root["runs"], "runs", "a count from 1");
   if (s.runs < 1 || s.runs > 1000)
     throw InputError(file, lineOf(root["runs"]), fmt::format("runs: expected 1 to 1000, got {}", s.runs));
-  if (root["deterministic"]) s.deterministic = scalar<bool>(file, root["deterministic"], "deterministic", "true or false");
-  if (root["max_frames"]) s.max_frames = scalar<std::size_t>(file, root["max_frames"], "max_frames", "a count (0: all)");
+  if (root["deterministic"])
+    s.deterministic = scalar<bool>(file, root["deterministic"], "deterministic", "true or false");
+  if (root["max_frames"])
+    s.max_frames = scalar<std::size_t>(file, root["max_frames"], "max_frames", "a count (0: all)");
   for (const char* key : {"sequences", "methods"})
     if (!root[key] || !root[key].IsSequence() || root[key].size() == 0)
       throw InputError(file, root[key] ? lineOf(root[key]) : 0, fmt::format("{}: expected a non-empty list", key));

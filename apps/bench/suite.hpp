@@ -10,8 +10,8 @@
 namespace ilslam::bench {
 
 struct SequenceSpec {
-  std::string name;               // in tables and folder names
-  std::filesystem::path path;     // a TUM-layout folder; empty: rendered from the sim preset
+  std::string name;            // in tables and folder names
+  std::filesystem::path path;  // a TUM-layout folder; empty: rendered from the sim preset
   std::string sim_preset;
   double seconds = 30;
   std::uint64_t seed = 1;
@@ -33,8 +33,8 @@ struct Suite {
   std::vector<SequenceSpec> sequences;
   std::vector<MethodSpec> methods;
   int runs = 1;
-  bool deterministic = true;      // false: threaded, as users run it
-  std::size_t max_frames = 0;     // the first N frames of each sequence (0: all)
+  bool deterministic = true;   // false: threaded, as users run it
+  std::size_t max_frames = 0;  // the first N frames of each sequence (0: all)
 };
 
 // orbslam3 (ORB-SLAM3-like: --no-dynamic --lines never), o3l (--no-dynamic --lines always), never, always,

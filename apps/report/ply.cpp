@@ -57,7 +57,8 @@ Header readHeader(const fs::path& file, const std::string& bytes) {
   std::size_t pos = 0;
   while (true) {
     const std::size_t eol = bytes.find('\n', pos);
-    if (eol == std::string::npos) throw InputError(file, static_cast<int>(h.lines.size()) + 1, "header without end_header");
+    if (eol == std::string::npos)
+      throw InputError(file, static_cast<int>(h.lines.size()) + 1, "header without end_header");
     std::string line = bytes.substr(pos, eol - pos);
     if (!line.empty() && line.back() == '\r') line.pop_back();
     h.lines.push_back(line);
@@ -98,11 +99,12 @@ PlyCloud readPly(const fs::path& file) {
   };
   auto expectProperties = [&](const std::vector<std::string>& props) {
     for (const auto& p : props) {
-      if (i >= h.lines.size() || h.lines[i] != p) throw InputError(file, static_cast<int>(i) + 1, "expected '" + p + "'");
+      if (i >= h.lines.size() || h.lines[i] != p)
+        throw InputError(file, static_cast<int>(i) + 1, "expected '" + p + "'");
       ++i;
     }
   };
-  for (; i < h.lines.size(); ) {
+  for (; i < h.lines.size();) {
     const std::string& line = h.lines[i];
     if (line.rfind("comment ", 0) == 0) {
       cloud.comments.push_back(line.substr(8));
@@ -117,8 +119,8 @@ PlyCloud readPly(const fs::path& file) {
     } else if (line == "end_header") {
       ++i;
     } else {
-      throw InputError(file, static_cast<int>(i) + 1, "unexpected header line '" + line +
-                                                          "' (expected comments, element vertex, element edge)");
+      throw InputError(file, static_cast<int>(i) + 1,
+                       "unexpected header line '" + line + "' (expected comments, element vertex, element edge)");
     }
   }
   if (n_vertices < 0) throw InputError(file, 0, "no 'element vertex' in the header");
@@ -129,12 +131,14 @@ PlyCloud readPly(const fs::path& file) {
   if (binary) {
     const std::size_t expected = static_cast<std::size_t>(n_vertices) * 15 + static_cast<std::size_t>(n_edges) * 8;
     if (bytes.size() - h.body_offset != expected)
-      throw InputError(file, 0, "body has " + std::to_string(bytes.size() - h.body_offset) + " bytes, expected " +
-                                    std::to_string(expected) + " for the declared elements");
+      throw InputError(file, 0,
+                       "body has " + std::to_string(bytes.size() - h.body_offset) + " bytes, expected " +
+                           std::to_string(expected) + " for the declared elements");
     const char* p = bytes.data() + h.body_offset;
     for (auto& v : cloud.vertices) {
       std::memcpy(&v.x, p, 4), std::memcpy(&v.y, p + 4, 4), std::memcpy(&v.z, p + 8, 4);
-      v.red = static_cast<std::uint8_t>(p[12]), v.green = static_cast<std::uint8_t>(p[13]), v.blue = static_cast<std::uint8_t>(p[14]);
+      v.red = static_cast<std::uint8_t>(p[12]), v.green = static_cast<std::uint8_t>(p[13]),
+      v.blue = static_cast<std::uint8_t>(p[14]);
       p += 15;
     }
     for (auto& e : cloud.edges) {
@@ -154,7 +158,8 @@ PlyCloud readPly(const fs::path& file) {
       int r = -1, g = -1, b = -1;
       if (!(s >> v.x >> v.y >> v.z >> r >> g >> b) || r < 0 || r > 255 || g < 0 || g > 255 || b < 0 || b > 255)
         throw InputError(file, line_no, "expected 'x y z red green blue' (colours 0-255)");
-      v.red = static_cast<std::uint8_t>(r), v.green = static_cast<std::uint8_t>(g), v.blue = static_cast<std::uint8_t>(b);
+      v.red = static_cast<std::uint8_t>(r), v.green = static_cast<std::uint8_t>(g),
+      v.blue = static_cast<std::uint8_t>(b);
       ++line_no;
     }
     for (auto& e : cloud.edges) {
@@ -163,7 +168,8 @@ PlyCloud readPly(const fs::path& file) {
       ++line_no;
     }
     while (std::getline(body, line))
-      if (line.find_first_not_of(" \t\r") != std::string::npos) throw InputError(file, line_no, "data after the declared elements");
+      if (line.find_first_not_of(" \t\r") != std::string::npos)
+        throw InputError(file, line_no, "data after the declared elements");
   }
   for (std::size_t k = 0; k < cloud.edges.size(); ++k) {
     const auto& e = cloud.edges[k];

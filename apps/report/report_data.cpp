@@ -32,7 +32,8 @@ std::string base64(const std::vector<uchar>& data) {
   std::string out;
   out.reserve((data.size() + 2) / 3 * 4);
   for (std::size_t i = 0; i < data.size(); i += 3) {
-    const unsigned v = (data[i] << 16) | (i + 1 < data.size() ? data[i + 1] << 8 : 0) | (i + 2 < data.size() ? data[i + 2] : 0);
+    const unsigned v =
+        (data[i] << 16) | (i + 1 < data.size() ? data[i + 1] << 8 : 0) | (i + 2 < data.size() ? data[i + 2] : 0);
     out += t[(v >> 18) & 63];
     out += t[(v >> 12) & 63];
     out += i + 1 < data.size() ? t[(v >> 6) & 63] : '=';
@@ -96,7 +97,8 @@ json readModes(const fs::path& file) {
 json xyz(const std::vector<Eigen::Vector3d>& points, const std::vector<double>& stamps) {
   json j{{"t", stamps}, {"x", json::array()}, {"y", json::array()}, {"z", json::array()}};
   for (const auto& p : points)
-    j["x"].push_back(rounded(p.x(), 1e-4)), j["y"].push_back(rounded(p.y(), 1e-4)), j["z"].push_back(rounded(p.z(), 1e-4));
+    j["x"].push_back(rounded(p.x(), 1e-4)), j["y"].push_back(rounded(p.y(), 1e-4)),
+        j["z"].push_back(rounded(p.z(), 1e-4));
   return j;
 }
 
@@ -117,9 +119,11 @@ json readMap(const fs::path& file, const Trajectory& keyframes, const ReportData
                   n_kf = plyCommentValue(c, "keyframes");
   if (n_points < 0 || n_lines < 0 || n_kf < 0 ||
       static_cast<long long>(c.vertices.size()) != n_points + 2 * n_lines + n_kf)
-    throw InputError(file, 0, "expected comments 'map_points N', 'map_lines L', 'keyframes K' with N + 2L + K vertices");
+    throw InputError(file, 0,
+                     "expected comments 'map_points N', 'map_lines L', 'keyframes K' with N + 2L + K vertices");
   json m;
-  const std::size_t stride = std::max<std::size_t>(1, (n_points + o.max_points - 1) / std::max<std::size_t>(1, o.max_points));
+  const std::size_t stride =
+      std::max<std::size_t>(1, (n_points + o.max_points - 1) / std::max<std::size_t>(1, o.max_points));
   json pts = json::array();
   std::string colours;
   for (long long i = 0; i < n_points; i += static_cast<long long>(stride)) {
@@ -193,7 +197,8 @@ json loadRunForReport(const fs::path& run_dir, const ReportDataOptions& o) {
   if (stats.is_discarded() || !stats.is_object()) throw InputError(stats_file, 0, "expected a JSON object");
   json run;
   run["name"] = fs::absolute(run_dir).lexically_normal().filename().string();
-  if (run["name"].get<std::string>().empty()) run["name"] = fs::absolute(run_dir).lexically_normal().parent_path().filename().string();
+  if (run["name"].get<std::string>().empty())
+    run["name"] = fs::absolute(run_dir).lexically_normal().parent_path().filename().string();
   run["dir"] = run_dir.string();
   run["stats"] = stats;
   run["threshold"] = stats.contains("lines") ? stats["lines"].value("threshold", 0.0) : 0.0;
@@ -202,11 +207,13 @@ json loadRunForReport(const fs::path& run_dir, const ReportDataOptions& o) {
   if (fs::is_regular_file(run_dir / "modes.txt", ec)) run["modes"] = readModes(run_dir / "modes.txt");
   if (fs::is_regular_file(run_dir / "settings.yaml", ec)) {
     const PinholeCamera cam = SystemSettings::load(run_dir / "settings.yaml").camera;
-    run["camera"] = {{"fx", cam.fx}, {"fy", cam.fy}, {"cx", cam.cx}, {"cy", cam.cy}, {"width", cam.width}, {"height", cam.height}};
+    run["camera"] = {{"fx", cam.fx}, {"fy", cam.fy},       {"cx", cam.cx},
+                     {"cy", cam.cy}, {"width", cam.width}, {"height", cam.height}};
   }
   const Trajectory est = readTrajectory(run_dir / "CameraTrajectory.txt");
   Trajectory keyframes;
-  if (fs::is_regular_file(run_dir / "KeyFrameTrajectory.txt", ec)) keyframes = readTrajectory(run_dir / "KeyFrameTrajectory.txt");
+  if (fs::is_regular_file(run_dir / "KeyFrameTrajectory.txt", ec))
+    keyframes = readTrajectory(run_dir / "KeyFrameTrajectory.txt");
   json traj;
   traj["estimate_map"] = flatPositions(est);  // in the map's frame, for the 3D view
   traj["estimate_t"] = json::array();
@@ -235,7 +242,8 @@ json loadRunForReport(const fs::path& run_dir, const ReportDataOptions& o) {
       const RpeResult rpe = computeRpe(gt, est);
       json t = json::array(), tr = json::array(), rot = json::array();
       for (const auto& p : rpe.pairs)
-        t.push_back(p.est_stamp1), tr.push_back(rounded(p.translation, 1e-5)), rot.push_back(rounded(p.rotation * 180 / M_PI, 1e-4));
+        t.push_back(p.est_stamp1), tr.push_back(rounded(p.translation, 1e-5)),
+            rot.push_back(rounded(p.rotation * 180 / M_PI, 1e-4));
       run["rpe"] = {{"t", t}, {"translation", tr}, {"rotation_deg", rot}, {"trans_rmse", rpe.translation.rmse}};
     } catch (const std::invalid_argument& e) {
       spdlog::warn("{}: no RPE ({})", run_dir.string(), e.what());

@@ -40,10 +40,11 @@ PlyVertex vertexOf(const Eigen::Vector3d& p, std::uint8_t r, std::uint8_t g, std
 
 PlyCloud mapCloud(const MapSnapshot& map) {
   PlyCloud c;
-  c.comments = {"ilslam map: vertices are the map points, then the two endpoints of each map line, then the "
-                "keyframe positions; edges are the map lines",
-                fmt::format("map_points {}", map.points.size()), fmt::format("map_lines {}", map.lines.size()),
-                fmt::format("keyframes {}", map.keyframes.size())};
+  c.comments = {
+      "ilslam map: vertices are the map points, then the two endpoints of each map line, then the "
+      "keyframe positions; edges are the map lines",
+      fmt::format("map_points {}", map.points.size()), fmt::format("map_lines {}", map.lines.size()),
+      fmt::format("keyframes {}", map.keyframes.size())};
   c.vertices.reserve(map.points.size() + 2 * map.lines.size() + map.keyframes.size());
   for (const auto& p : map.points) c.vertices.push_back(vertexOf(p.position, p.bgr[2], p.bgr[1], p.bgr[0]));
   const auto first_line_vertex = static_cast<std::int32_t>(c.vertices.size());
@@ -71,7 +72,7 @@ PlyCloud denseCloud(const MapSnapshot& map, double voxel_m, double max_depth_m) 
   };
   std::unordered_map<std::uint64_t, Cell> cells;
   std::vector<std::uint64_t> order;  // first-seen order: the same input gives the same file
-  cv::Mat rays;  // per kept pixel, the undistorted normalised ray (x, y) of its centre
+  cv::Mat rays;                      // per kept pixel, the undistorted normalised ray (x, y) of its centre
   int step = 0, used = 0;
   for (const auto& kf : map.keyframes) {
     if (kf.image_step <= 0 || kf.depth.empty() || kf.bgr.empty()) continue;

@@ -40,8 +40,9 @@ void saveDynamicMask(const std::filesystem::path& file, const cv::Mat& mask, con
 
 // OUT/map.ply always (the report's 3D view), the same to export_map and a dense cloud to export_dense when those
 // are given. max_depth_m bounds the dense cloud's depth (the sensor's reliable range).
-void writeMapFiles(const MapSnapshot& map, const std::filesystem::path& out_dir, const std::filesystem::path& export_map,
-                   const std::filesystem::path& export_dense, double voxel_m, double max_depth_m);
+void writeMapFiles(const MapSnapshot& map, const std::filesystem::path& out_dir,
+                   const std::filesystem::path& export_map, const std::filesystem::path& export_dense, double voxel_m,
+                   double max_depth_m);
 // A copy of the sequence's ground truth in OUT, so that the report can be made from the run folder alone.
 void copyGroundTruth(const std::filesystem::path& ground_truth, const std::filesystem::path& out_dir);
 

@@ -22,16 +22,12 @@ struct PinholeCamera {
   bool rgb_order = false;
 
   bool distorted() const;
-  cv::Mat cameraMatrix() const;       // 3x3 CV_64F
-  cv::Mat distortionCoeffs() const;   // 1x5 CV_64F
+  cv::Mat cameraMatrix() const;      // 3x3 CV_64F
+  cv::Mat distortionCoeffs() const;  // 1x5 CV_64F
   // Pixel (undistorted) of a point in camera coordinates; the point must have z > 0.
-  Eigen::Vector2d project(const Eigen::Vector3d& p) const {
-    return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
-  }
+  Eigen::Vector2d project(const Eigen::Vector3d& p) const { return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy}; }
   // Camera-coordinate point of an undistorted pixel at depth z (metres).
-  Eigen::Vector3d backProject(double u, double v, double z) const {
-    return {(u - cx) * z / fx, (v - cy) * z / fy, z};
-  }
+  Eigen::Vector3d backProject(double u, double v, double z) const { return {(u - cx) * z / fx, (v - cy) * z / fy, z}; }
   // Throws std::invalid_argument naming the first bad value.
   void validate() const;
 };

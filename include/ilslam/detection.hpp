@@ -7,11 +7,11 @@
 namespace ilslam {
 
 struct Detection {
-  int class_id = -1;        // COCO index (0 = person); -1 when only the name is known
-  std::string class_name;   // COCO name, e.g. "person"
+  int class_id = -1;       // COCO index (0 = person); -1 when only the name is known
+  std::string class_name;  // COCO name, e.g. "person"
   float score = 0.f;
-  cv::Rect2f box;           // x, y, width, height in pixels of the input image
-  cv::Mat mask;             // optional CV_8U, input image size, 255 inside the instance (segmentation models)
+  cv::Rect2f box;  // x, y, width, height in pixels of the input image
+  cv::Mat mask;    // optional CV_8U, input image size, 255 inside the instance (segmentation models)
 };
 
 // The 80 COCO class names in the order of YOLO models' outputs.

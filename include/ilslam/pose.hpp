@@ -21,5 +21,4 @@ using Trajectory = std::vector<StampedPose>;
 // Rotation angle of R in radians, robust near 0 and pi (clamped acos of (trace-1)/2, as the TUM tools do).
 double rotationAngle(const Eigen::Matrix3d& R);
 
-
 }  // namespace ilslam

@@ -20,17 +20,17 @@ struct OrbSettings {
 };
 
 struct LineSettings {
-  double min_length_px = 40.0;     // shorter segments are dropped (full-resolution pixels)
-  bool half_resolution = true;     // LSD on a half-size image (4-5x faster; see docs/lines.md)
-  int max_lines = 120;             // longest first
+  double min_length_px = 40.0;  // shorter segments are dropped (full-resolution pixels)
+  bool half_resolution = true;  // LSD on a half-size image (4-5x faster; see docs/lines.md)
+  int max_lines = 120;          // longest first
   // 3D fit: a sample is an inlier within this relative distance of the line (times its depth).
   double fit_tolerance = 0.03;
   // Descriptor distance: weighted normalised differences of length, angle and response.
   double weight_length = 0.3, weight_angle = 0.4, weight_response = 0.3;
   double max_angle_diff_deg = 20.0;  // the angle term is normalised by this; beyond it no match
   double match_threshold = 0.45;
-  double ratio = 0.85;               // best / second best
-  double window_px = 15.0;           // search window around the predicted line
+  double ratio = 0.85;      // best / second best
+  double window_px = 15.0;  // search window around the predicted line
   // A keyframe is made for lines (too few map lines tracked, many new ones) only once Point-Line mode has lasted
   // this many frames: a short dip of the score below the threshold then leaves no extra keyframe behind.
   int keyframe_after_frames = 6;
@@ -64,8 +64,8 @@ struct DynamicSettings {
   bool enabled = true;
   std::set<std::string> classes{"person"};  // COCO names treated as dynamic
   float min_score = 0.25f;
-  bool use_masks = false;                    // instance masks instead of boxes, when the detections carry them
-  double box_margin_px = 0.0;                // grow boxes by this much (async detection uses older boxes)
+  bool use_masks = false;      // instance masks instead of boxes, when the detections carry them
+  double box_margin_px = 0.0;  // grow boxes by this much (async detection uses older boxes)
   // A box is a rectangle, the object is not: with depth, box pixels clearly behind the object (deeper than the
   // median depth of the box's centre by more than box_depth_margin_m) are not part of the region, except within
   // box_depth_edge_px of the object's silhouette (0: whole boxes, as the paper).
@@ -79,15 +79,15 @@ struct DynamicSettings {
   // excluded, so that the whole budget goes to the static part of the image (0: never).
   int reextract_below = 500;
   bool epipolar = true;
-  double epipolar_threshold_px = 1.0;        // DS-SLAM's threshold, as the paper
+  double epipolar_threshold_px = 1.0;  // DS-SLAM's threshold, as the paper
   // ... raised to this many robust standard deviations of the static points' own distances (0: fixed, as the
   // paper): blur and noise spread static points beyond 1 px on some cameras and scenes.
   double epipolar_noise_factor = 3.0;
-  int min_flow_matches = 20;                 // fewer static matches: no epipolar check for the frame
-  double min_motion_px = 0.5;                // median flow below this: the camera barely moved
-  double still_flow_threshold_px = 2.0;      // ... then points moving more than this are dynamic
-  double homography_ratio = 0.9;             // H explains >= 90 % of F's inliers: rotation, plane, little parallax (0: F only)
-  double max_removed_share = 0.5;            // a model that flags more than this share is not trusted
+  int min_flow_matches = 20;             // fewer static matches: no epipolar check for the frame
+  double min_motion_px = 0.5;            // median flow below this: the camera barely moved
+  double still_flow_threshold_px = 2.0;  // ... then points moving more than this are dynamic
+  double homography_ratio = 0.9;   // H explains >= 90 % of F's inliers: rotation, plane, little parallax (0: F only)
+  double max_removed_share = 0.5;  // a model that flags more than this share is not trusted
   // Step 2b, RGB-D only: keypoints lifted to 3D with the previous frame's depth, the camera motion between the
   // frames by PnP RANSAC on them, and those reprojecting farther than the threshold removed. Unlike the epipolar
   // distance it sees motion along the epipolar lines too (a person walking the way the camera moves).
@@ -118,15 +118,15 @@ struct DynamicSettings {
 };
 
 struct LineEpipolarSettings {
-  int min_samples = 3;          // samples beyond the threshold that make a line dynamic
+  int min_samples = 3;  // samples beyond the threshold that make a line dynamic
   double max_line_angle_deg = 30.0;
 };
 
 struct TrackingSettings {
-  int min_init_keypoints = 500;      // keypoints needed to start the map
+  int min_init_keypoints = 500;  // keypoints needed to start the map
   int min_init_depth_keypoints = 150;
   int max_frames_between_keyframes = 30;
-  int min_local_map_inliers = 30;    // tracking succeeds with at least this many inliers (50 after relocalising)
+  int min_local_map_inliers = 30;  // tracking succeeds with at least this many inliers (50 after relocalising)
   // Below that, shortly after good tracking, tracking is weak: the frame keeps its own pose with at least
   // weak_min_inliers inliers, else the motion model's, for at most weak_max_frames frames (1 s at 30 Hz) in a row.
   int weak_min_inliers = 12;
@@ -135,9 +135,9 @@ struct TrackingSettings {
   // anywhere: no motion model, and relocalisation goes first, as in weak tracking. 0: never (the default, chosen on
   // the kidnap trials: 0.5 s fixed one trial and broke two, docs/slam.md "Kidnapped camera").
   double relocalise_after_gap_s = 0.0;
-  double local_map_radius = 3.0;     // search radius factor for local map points (ORB-SLAM uses 3 for RGB-D)
+  double local_map_radius = 3.0;  // search radius factor for local map points (ORB-SLAM uses 3 for RGB-D)
   std::size_t relocalisation_candidates = 40;
-  int close_points_created = 100;    // at least this many depth points per new keyframe
+  int close_points_created = 100;  // at least this many depth points per new keyframe
   // Threaded mode: tracking waits after a new keyframe while more than this many wait for local mapping, so that
   // accuracy does not depend on the machine's speed (a slow machine would otherwise skip keyframes and BA).
   std::size_t max_queued_keyframes = 1;
@@ -161,11 +161,11 @@ struct MappingSettings {
 };
 
 struct LoopSettings {
-  bool enabled = true;              // needs a vocabulary; measured in docs/slam.md "Loop closing"
-  int min_keyframes = 10;           // no loop before the map has this many keyframes, nor within this many of the last
-  int consistency = 3;              // consecutive keyframes whose candidate groups must be covisibility-consistent
+  bool enabled = true;     // needs a vocabulary; measured in docs/slam.md "Loop closing"
+  int min_keyframes = 10;  // no loop before the map has this many keyframes, nor within this many of the last
+  int consistency = 3;     // consecutive keyframes whose candidate groups must be covisibility-consistent
   double max_dynamic_fraction = 0.4;  // keyframes more dynamic than this (KeyFrame::dynamic_fraction) make no loops
-  int min_bow_matches = 20;         // bag-of-words matches between the two keyframes before RANSAC
+  int min_bow_matches = 20;           // bag-of-words matches between the two keyframes before RANSAC
   int ransac_iterations = 300;
   double ransac_threshold = 0.01;   // 3D inlier distance per metre of depth (0.01: 1 cm at 1 m, 3 cm at 3 m)
   int min_inliers = 20;             // RANSAC inliers
@@ -175,14 +175,14 @@ struct LoopSettings {
   // that measures what leaving them out saves (docs/slam.md). Uses line_optimisation, which System copies from lines.*.
   bool global_ba_lines = false;
   LineOptimisation line_optimisation;
-  int essential_min_weight = 100;   // covisibility edges of the essential graph
+  int essential_min_weight = 100;  // covisibility edges of the essential graph
   int pose_graph_iterations = 20;
 };
 
 struct DetectorSettings {
-  std::filesystem::path model;  // YOLOv8 ONNX file; empty: no detector (detections may still come per frame)
-  std::string backend = "auto"; // auto | onnxruntime | opencv
-  int input_size = 0;           // 0: from the file name (_320 / _640)
+  std::filesystem::path model;   // YOLOv8 ONNX file; empty: no detector (detections may still come per frame)
+  std::string backend = "auto";  // auto | onnxruntime | opencv
+  int input_size = 0;            // 0: from the file name (_320 / _640)
   float confidence = 0.25f;
   float nms_iou = 0.45f;
   int threads = 1;
@@ -198,15 +198,15 @@ struct SystemSettings {
   OrbSettings orb;
   TrackingSettings tracking;
   MappingSettings mapping;
-  LoopSettings loop;  // loop closing (needs the vocabulary); docs/slam.md "Loop closing"
+  LoopSettings loop;                 // loop closing (needs the vocabulary); docs/slam.md "Loop closing"
   double virtual_baseline_m = 0.08;  // bf = fx * this (ORB-SLAM's TUM settings use bf = 40 at fx = 517)
   // The depth residual: disparity bf / z with sigma sqrt(disparity_sigma_px^2 + (depth_relative_error bf / z)^2)
   // (0: ORB-SLAM's u_right residual at the keypoint's sigma). Kinect v1 disparity noise is ~0.07 px at bf = 40;
   // 0.1 px and 0.5 % leave room for registration and calibration errors of real sensors. Measured in docs/slam.md.
   double disparity_sigma_px = 0.1;
   double depth_relative_error = 0.005;
-  double depth_threshold_m = 3.0;    // points farther than this are not created from depth
-  bool deterministic = false;        // local mapping inline after each frame: the same input gives the same output
+  double depth_threshold_m = 3.0;  // points farther than this are not created from depth
+  bool deterministic = false;      // local mapping inline after each frame: the same input gives the same output
   // Bag-of-words vocabulary (docs/vocabulary.md) for relocalisation; empty or missing: relocalisation matches
   // descriptors against tracking.relocalisation_candidates keyframes instead (with a warning). `ilslam run` defaults
   // to the shipped vocabulary/ilslam_orb_vocab.bin.
@@ -215,7 +215,7 @@ struct SystemSettings {
   // mapping goes on into it (tracking.localization_only: tracking only, the map stays as loaded). Needs the
   // vocabulary; a map made with another camera, pyramid or vocabulary is refused (InputError).
   std::filesystem::path load_map;
-  DynamicSettings dynamic;           // removal of keypoints on moving objects (enabled = false: ORB-SLAM3-like)
+  DynamicSettings dynamic;  // removal of keypoints on moving objects (enabled = false: ORB-SLAM3-like)
   DetectorSettings detector;
   bool collect_removal_details = false;  // fill TrackOutput::raw_points / removal / lines (evaluation, pictures)
   int keyframe_image_step = 0;  // > 0: keyframes keep colour, depth and mask at 1/step size (MapSnapshot, dense export)

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,15 +43,15 @@ struct TrackOutput {
   int regions_released = 0;  // held moving regions found static in this frame (their keypoints came back)
   EpipolarOutcome epipolar = EpipolarOutcome::NoPreviousFrame;
   bool detection_ran = false;
-  bool reextracted = false;  // features extracted again outside the dynamic regions
+  bool reextracted = false;             // features extracted again outside the dynamic regions
   std::vector<cv::Point2f> raw_points;  // with collect_removal_details: every extracted keypoint ...
   std::vector<KeypointFate> removal;    // ... and what became of it
   // The feature-aware decision and the lines of a Point-Line frame.
   FeatureMode mode = FeatureMode::Point;
   FeatureQuality quality;
-  double lines_ms = 0;                  // extraction, removal and depth of lines
+  double lines_ms = 0;  // extraction, removal and depth of lines
   int lines_extracted = 0, lines_removed_by_regions = 0, lines_removed_by_epipolar = 0, lines_with_3d = 0;
-  int line_inliers = 0;                 // lines that took part in the final pose
+  int line_inliers = 0;  // lines that took part in the final pose
   // With collect_removal_details: every extracted line (raw image endpoints) and its fate, the detections used and
   // the dynamic mask.
   std::vector<std::pair<cv::Point2f, cv::Point2f>> line_segments;
@@ -65,7 +65,7 @@ struct SystemStats {
   std::size_t frames = 0, frames_tracked = 0, keyframes = 0, map_points = 0, map_lines = 0;
   std::size_t frames_weak = 0;  // of frames_tracked: posed by weak tracking (few inliers or the motion model)
   int lost_events = 0, weak_events = 0, relocalisations = 0, dynamic_points_culled = 0;
-  int maps = 0;  // maps of the atlas now (started, the first included, less those merged into others)
+  int maps = 0;          // maps of the atlas now: those with keyframes (a loaded file's too), merged ones gone
   int maps_started = 0;  // new maps started after a loss
   // Frame stamps of each relocalisation (the frames whose pose it gave) and of each new map's first frame.
   std::vector<double> relocalisation_stamps, map_start_stamps;

@@ -16,9 +16,9 @@ const char* toString(FeatureMode m);
 
 struct FeatureQuality {
   static constexpr int kG = FeatureQualitySettings::kCells * FeatureQualitySettings::kCells;
-  double score = 0;                 // Q with the settings' c_base
-  std::array<int, kG> counts{};     // c_i, row-major cells
-  std::array<double, kG> sigma{};   // sigma_i (0 for an empty cell)
+  double score = 0;                // Q with the settings' c_base
+  std::array<int, kG> counts{};    // c_i, row-major cells
+  std::array<double, kG> sigma{};  // sigma_i (0 for an empty cell)
   double meanCount() const;
   // Q of these counts and spreads with another c_base (calibration recomputes it).
   double scoreWith(double c_base) const;
@@ -39,13 +39,13 @@ struct MappingStats {
 };
 
 struct LoopStats {
-  std::size_t candidates = 0;       // consistent candidates that went to geometric verification
-  std::size_t rejected = 0;         // of them, rejected by it
+  std::size_t candidates = 0;  // consistent candidates that went to geometric verification
+  std::size_t rejected = 0;    // of them, rejected by it
   std::size_t loops_closed = 0;
-  std::size_t maps_merged = 0;      // verified matches between two maps of the atlas: the newer one merged
+  std::size_t maps_merged = 0;  // verified matches between two maps of the atlas: the newer one merged
   std::vector<std::pair<double, double>> merges;  // (current keyframe's stamp, matched keyframe's stamp) of each merge
   std::size_t global_ba_runs = 0, global_ba_aborted = 0;
-  double global_ba_ms = 0;          // total wall time of the finished global BAs (optimisation and merge)
+  double global_ba_ms = 0;                       // total wall time of the finished global BAs (optimisation and merge)
   std::vector<std::pair<double, double>> loops;  // (current keyframe's stamp, loop keyframe's stamp) of each loop
 };
 

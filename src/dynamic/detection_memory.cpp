@@ -42,8 +42,7 @@ std::vector<Detection> DetectionMemory::update(const std::vector<Detection>& cur
   std::vector<Held> next;
   for (Held& h : held_) {
     bool seen = false;
-    for (const auto& d : current)
-      seen = seen || (isDynamic(d, dynamic) && sameObject(d, h.detection));
+    for (const auto& d : current) seen = seen || (isDynamic(d, dynamic) && sameObject(d, h.detection));
     if (seen || h.missed + 1 > dynamic.hold_frames) continue;
     ++h.missed;
     cv::Point2f shift;

@@ -6,8 +6,8 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "ilslam/detection.hpp"
 #include "dynamic/dynamic_filter.hpp"
+#include "ilslam/detection.hpp"
 
 namespace ilslam {
 

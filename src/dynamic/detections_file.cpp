@@ -12,9 +12,9 @@ DetectionsFile DetectionsFile::read(const std::filesystem::path& file) {
   for (const auto& row : readTextTable(file)) {
     const auto& f = row.fields;
     if (f.size() < 7)
-      throw InputError(file, row.line,
-                       "expected 'timestamp class_name score x1 y1 x2 y2', found " + std::to_string(f.size()) +
-                           " field(s)");
+      throw InputError(
+          file, row.line,
+          "expected 'timestamp class_name score x1 y1 x2 y2', found " + std::to_string(f.size()) + " field(s)");
     const std::size_t n = f.size();
     Detection det;
     const double stamp = parseNumber(file, row.line, f[0], "the time stamp");

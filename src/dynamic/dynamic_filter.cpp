@@ -37,9 +37,10 @@ cv::Mat dynamicRegionMask(const std::vector<Detection>& dets, cv::Size size, con
       continue;
     }
     const cv::Rect2f b = grown(d.box, static_cast<float>(s.box_margin_px));
-    const cv::Rect r = cv::Rect(cv::Point(static_cast<int>(std::floor(b.x)), static_cast<int>(std::floor(b.y))),
-                                cv::Point(static_cast<int>(std::ceil(b.br().x)), static_cast<int>(std::ceil(b.br().y)))) &
-                       cv::Rect(0, 0, size.width, size.height);
+    const cv::Rect r =
+        cv::Rect(cv::Point(static_cast<int>(std::floor(b.x)), static_cast<int>(std::floor(b.y))),
+                 cv::Point(static_cast<int>(std::ceil(b.br().x)), static_cast<int>(std::ceil(b.br().y)))) &
+        cv::Rect(0, 0, size.width, size.height);
     if (r.area() <= 0) continue;
     const float object = by_depth ? objectDepth(depth, r) : 0.0f;
     if (object <= 0) {
@@ -50,8 +51,9 @@ cv::Mat dynamicRegionMask(const std::vector<Detection>& dets, cv::Size size, con
     // on the silhouette sees the object in its patch, and depth and colour are not perfectly registered.
     cv::Mat near = (depth(r) <= object + static_cast<float>(s.box_depth_margin_m)) | (depth(r) <= 0);
     if (s.box_depth_edge_px > 0)
-      cv::dilate(near, near, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * s.box_depth_edge_px + 1,
-                                                                                   2 * s.box_depth_edge_px + 1)));
+      cv::dilate(near, near,
+                 cv::getStructuringElement(cv::MORPH_RECT,
+                                           cv::Size(2 * s.box_depth_edge_px + 1, 2 * s.box_depth_edge_px + 1)));
     cv::Mat roi = mask(r);
     roi |= near;
   }
@@ -99,8 +101,8 @@ EpipolarResult epipolarCheck(const cv::Mat& prev_gray, const cv::Mat& prev_mask,
   return epipolarCheck(trackToPreviousFrame(prev_gray, gray, kps), prev_mask, kps, keep, s);
 }
 
-EpipolarResult epipolarCheck(const FlowTracks& tracks, const cv::Mat& prev_mask,
-                             const std::vector<cv::KeyPoint>& kps, std::vector<char>& keep, const DynamicSettings& s) {
+EpipolarResult epipolarCheck(const FlowTracks& tracks, const cv::Mat& prev_mask, const std::vector<cv::KeyPoint>& kps,
+                             std::vector<char>& keep, const DynamicSettings& s) {
   EpipolarResult r;
   if (tracks.empty()) return r;
   // The keypoints still kept, with their flow.
@@ -147,10 +149,11 @@ EpipolarResult epipolarCheck(const FlowTracks& tracks, const cv::Mat& prev_mask,
     std::vector<double> distance(cur.size(), 0.0);  // to the epipolar line, or from the homography's transfer
     double threshold = 0;
     std::vector<uchar> f_inliers, h_inliers;
-    const cv::Mat F = cv::findFundamentalMat(model_prev, model_cur, cv::FM_RANSAC, s.epipolar_threshold_px, 0.99, f_inliers);
-    const cv::Mat H = s.homography_ratio > 0
-                          ? cv::findHomography(model_prev, model_cur, cv::RANSAC, 2.0 * s.epipolar_threshold_px, h_inliers)
-                          : cv::Mat();
+    const cv::Mat F =
+        cv::findFundamentalMat(model_prev, model_cur, cv::FM_RANSAC, s.epipolar_threshold_px, 0.99, f_inliers);
+    const cv::Mat H = s.homography_ratio > 0 ? cv::findHomography(model_prev, model_cur, cv::RANSAC,
+                                                                  2.0 * s.epipolar_threshold_px, h_inliers)
+                                             : cv::Mat();
     const int nf = F.empty() ? 0 : cv::countNonZero(f_inliers), nh = H.empty() ? 0 : cv::countNonZero(h_inliers);
     if (F.rows != 3 || nf < s.min_flow_matches) {
       r.outcome = EpipolarOutcome::TooFewMatches;
@@ -432,7 +435,8 @@ std::vector<char> regionsMovingWithCamera(const std::vector<Detection>& regions,
   for (std::size_t i = 0; i < kps.size(); ++i)
     if (flow.valid[i]) tracked.push_back(i), prev.push_back(flow.prev[i]);
   std::vector<cv::Point3f> X, X_far;
-  const std::vector<char> lifted = liftPrevious(prev_depth, prev, K, dist, X, s.depth_edge_both_sides ? &X_far : nullptr);
+  const std::vector<char> lifted =
+      liftPrevious(prev_depth, prev, K, dist, X, s.depth_edge_both_sides ? &X_far : nullptr);
   if (X_far.empty()) X_far = X;  // judged at both depths of a depth edge, elsewhere at its one depth twice
   for (std::size_t k = 0; k < tracked.size(); ++k)
     if (lifted[k] == 1) X_far[k] = X[k];
@@ -446,15 +450,15 @@ std::vector<char> regionsMovingWithCamera(const std::vector<Detection>& regions,
     if (!lifted[k]) continue;
     const std::size_t i = tracked[k];
     const cv::Point2f x = kps[i].pt;
-    const bool on_motion = cv::norm(near[k] - x) <= s.reprojection_threshold_px ||
-                           cv::norm(far[k] - x) <= s.reprojection_threshold_px;
+    const bool on_motion =
+        cv::norm(near[k] - x) <= s.reprojection_threshold_px || cv::norm(far[k] - x) <= s.reprojection_threshold_px;
     consistent[i] = on_motion;
     for (std::size_t r = 0; r < regions.size(); ++r)
       if (regions[r].box.contains(x)) ++judged[r], off[r] += !on_motion;
   }
   for (std::size_t r = 0; r < regions.size(); ++r)
-    with_camera[r] = judged[r] >= std::max(1, s.moving_region_min_points) &&
-                     off[r] <= s.region_release_share * judged[r];
+    with_camera[r] =
+        judged[r] >= std::max(1, s.moving_region_min_points) && off[r] <= s.region_release_share * judged[r];
   return with_camera;
 }
 

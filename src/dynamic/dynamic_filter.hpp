@@ -57,7 +57,8 @@ struct FlowTracks {
   std::vector<char> valid;        // tracked and consistent
   bool empty() const { return prev.empty(); }
 };
-FlowTracks trackToPreviousFrame(const cv::Mat& prev_gray, const cv::Mat& gray, const std::vector<cv::KeyPoint>& keypoints);
+FlowTracks trackToPreviousFrame(const cv::Mat& prev_gray, const cv::Mat& gray,
+                                const std::vector<cv::KeyPoint>& keypoints);
 FlowTracks trackToPreviousFrame(const cv::Mat& prev_gray, const cv::Mat& gray, const std::vector<cv::Point2f>& points);
 
 // Step 2 on the keypoints still kept (keep[i] != 0); sets keep[i] = 0 for those found dynamic. `flow` from
@@ -80,7 +81,7 @@ struct ReprojectionResult {
   int matches = 0;       // static keypoints with flow and depth used for the motion
   int inliers = 0;
   int removed = 0;
-  RigidMotion motion;    // the camera's motion, when checked
+  RigidMotion motion;  // the camera's motion, when checked
   // Each removed keypoint's position and its motion beyond the camera's (observed - predicted), when checked;
   // with `removed_before`, also the earlier removed ones that are off the motion.
   std::vector<cv::Point2f> removed_points, removed_motion;

@@ -35,7 +35,8 @@ bool rawDirection(const LineFeature& l, cv::Point2f& u) {
 int epipolarCheckLines(const std::vector<LineFeature>& lines, const FlowTracks& flow, const EpipolarResult& model,
                        const DynamicSettings& dyn, const LineEpipolarSettings& ls, std::vector<LineRemoval>& removal) {
   if (flow.empty() || flow.prev.size() != lines.size() * LineFeature::kSamples) return 0;
-  const bool checked = model.outcome == EpipolarOutcome::Checked, homography = model.outcome == EpipolarOutcome::Degenerate,
+  const bool checked = model.outcome == EpipolarOutcome::Checked,
+             homography = model.outcome == EpipolarOutcome::Degenerate,
              still = model.outcome == EpipolarOutcome::NoMotion;
   if (!checked && !homography && !still) return 0;
   const double max_sine = std::sin(ls.max_line_angle_deg * CV_PI / 180.0);
@@ -81,7 +82,8 @@ int epipolarCheckLines(const std::vector<LineFeature>& lines, const FlowTracks& 
 
 int reprojectionCheckLines(const std::vector<LineFeature>& lines, const FlowTracks& flow, const cv::Mat& prev_depth,
                            const cv::Mat& K, const cv::Mat& dist, const ReprojectionResult& result,
-                           const DynamicSettings& dyn, const LineEpipolarSettings& ls, std::vector<LineRemoval>& removal) {
+                           const DynamicSettings& dyn, const LineEpipolarSettings& ls,
+                           std::vector<LineRemoval>& removal) {
   if (!result.checked || flow.empty() || flow.prev.size() != lines.size() * LineFeature::kSamples) return 0;
   // Every tracked sample of a still kept line lifted and moved at once; where[f] = its place in `projected`.
   std::vector<std::size_t> tracked;

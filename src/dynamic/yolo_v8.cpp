@@ -62,7 +62,8 @@ bool onnxRuntimeAvailable() {
 std::unique_ptr<InferenceBackend> makeInferenceBackend(const std::string& backend, const std::filesystem::path& model,
                                                        int threads) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(model, ec)) throw std::runtime_error(model.string() + ": detector model not found");
+  if (!std::filesystem::is_regular_file(model, ec))
+    throw std::runtime_error(model.string() + ": detector model not found");
   if (backend == "opencv" || (backend == "auto" && !onnxRuntimeAvailable()))
     return std::make_unique<OpenCvBackend>(model, threads);
   if (backend == "onnxruntime" || backend == "auto") {
@@ -194,9 +195,10 @@ std::vector<Detection> YoloV8Detector::detect(const cv::Mat& bgr) {
       cv::Mat full;
       cv::resize(up(content & cv::Rect(0, 0, input_size_, input_size_)), full, bgr.size(), 0, 0, cv::INTER_LINEAR);
       cv::Mat inside(bgr.size(), CV_8U, cv::Scalar(0));
-      const cv::Rect box_px = cv::Rect(cv::Point(static_cast<int>(std::floor(d.box.x)), static_cast<int>(std::floor(d.box.y))),
-                                       cv::Point(static_cast<int>(std::ceil(d.box.br().x)), static_cast<int>(std::ceil(d.box.br().y)))) &
-                              cv::Rect(0, 0, bgr.cols, bgr.rows);
+      const cv::Rect box_px =
+          cv::Rect(cv::Point(static_cast<int>(std::floor(d.box.x)), static_cast<int>(std::floor(d.box.y))),
+                   cv::Point(static_cast<int>(std::ceil(d.box.br().x)), static_cast<int>(std::ceil(d.box.br().y)))) &
+          cv::Rect(0, 0, bgr.cols, bgr.rows);
       cv::Mat binary = full > 0.5f;
       binary(box_px).copyTo(inside(box_px));
       d.mask = inside;

@@ -29,12 +29,12 @@ bool onnxRuntimeAvailable();
 
 struct YoloSettings {
   std::string backend = "auto";
-  int threads = 1;                // inference threads
+  int threads = 1;  // inference threads
   std::filesystem::path model;
-  int input_size = 0;             // 0: read from the model file name (_320 / _640), else 640
+  int input_size = 0;  // 0: read from the model file name (_320 / _640), else 640
   float confidence = 0.25f;
   float nms_iou = 0.45f;
-  std::set<int> classes;          // COCO ids to keep; empty keeps all
+  std::set<int> classes;  // COCO ids to keep; empty keeps all
 };
 
 class YoloV8Detector {

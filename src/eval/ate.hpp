@@ -4,9 +4,9 @@
 // default, Sim(3) on request), error = distance of aligned estimate to ground truth per pair.
 #include <vector>
 
-#include "ilslam/pose.hpp"
 #include "eval/alignment.hpp"
 #include "eval/statistics.hpp"
+#include "ilslam/pose.hpp"
 
 namespace ilslam {
 
@@ -19,11 +19,11 @@ struct AteOptions {
 
 struct AteResult {
   ErrorStatistics stats;
-  Alignment alignment;                      // estimate -> ground truth
-  std::vector<double> stamps;               // ground-truth stamp of each pair
-  std::vector<Eigen::Vector3d> gt;          // ground-truth positions of the pairs
-  std::vector<Eigen::Vector3d> aligned;     // aligned estimate positions of the pairs
-  std::vector<double> errors;               // metres, per pair
+  Alignment alignment;                   // estimate -> ground truth
+  std::vector<double> stamps;            // ground-truth stamp of each pair
+  std::vector<Eigen::Vector3d> gt;       // ground-truth positions of the pairs
+  std::vector<Eigen::Vector3d> aligned;  // aligned estimate positions of the pairs
+  std::vector<double> errors;            // metres, per pair
 };
 
 // Throws std::invalid_argument when fewer than 3 pairs are associated (the alignment is then undetermined).

@@ -19,9 +19,9 @@ namespace ilslam {
 
 // The two matrices exactly as the dataset's page prints them, row-major 4x4.
 inline constexpr std::array<double, 16> kBonnTRos{-1, 0, 0, 0,  //
-                                                   0,  0, 1, 0,  //
-                                                   0,  1, 0, 0,  //
-                                                   0,  0, 0, 1};
+                                                  0,  0, 1, 0,  //
+                                                  0,  1, 0, 0,  //
+                                                  0,  0, 0, 1};
 inline constexpr std::array<double, 16> kBonnTMarker{1.0157,  0.1828,  -0.2389, 0.0113,   //
                                                      0.0009,  -0.8431, -0.6413, -0.0098,  //
                                                      -0.3009, 0.6147,  -0.8085, 0.0111,   //

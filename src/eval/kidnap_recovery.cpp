@@ -15,8 +15,8 @@ namespace {
 
 // The pose of `t` stamped within 20 ms of `stamp` (the nearest), if any.
 std::optional<Eigen::Isometry3d> poseAt(const Trajectory& t, double stamp) {
-  const auto it = std::lower_bound(t.begin(), t.end(), stamp,
-                                   [](const StampedPose& p, double s) { return p.timestamp < s; });
+  const auto it =
+      std::lower_bound(t.begin(), t.end(), stamp, [](const StampedPose& p, double s) { return p.timestamp < s; });
   const StampedPose* best = nullptr;
   if (it != t.end()) best = &*it;
   if (it != t.begin() && (!best || stamp - (it - 1)->timestamp < best->timestamp - stamp)) best = &*(it - 1);
@@ -32,7 +32,8 @@ std::vector<GapRecovery> gapRecoveries(const std::vector<FrameGap>& gaps, double
                                        const std::vector<double>& map_start_stamps, const Trajectory& estimate_in,
                                        const Trajectory& ground_truth_in) {
   auto byStamp = [](Trajectory t) {
-    std::stable_sort(t.begin(), t.end(), [](const StampedPose& a, const StampedPose& b) { return a.timestamp < b.timestamp; });
+    std::stable_sort(t.begin(), t.end(),
+                     [](const StampedPose& a, const StampedPose& b) { return a.timestamp < b.timestamp; });
     return t;
   };
   const Trajectory estimate = byStamp(estimate_in), ground_truth = byStamp(ground_truth_in);
@@ -49,8 +50,8 @@ std::vector<GapRecovery> gapRecoveries(const std::vector<FrameGap>& gaps, double
   for (std::size_t i = 0; i < sorted.size(); ++i) {
     GapRecovery r;
     r.gap = sorted[i];
-    const double next = i + 1 < sorted.size() ? first_stamp + sorted[i + 1].start_s
-                                              : std::numeric_limits<double>::infinity();
+    const double next =
+        i + 1 < sorted.size() ? first_stamp + sorted[i + 1].start_s : std::numeric_limits<double>::infinity();
     r.first_stamp_after = firstIn(frame_stamps, first_stamp + r.gap.end_s(), next);
     if (r.first_stamp_after) {
       const double back = *r.first_stamp_after;

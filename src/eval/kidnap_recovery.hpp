@@ -16,9 +16,9 @@ struct FrameGap {
 
 struct GapRecovery {
   FrameGap gap;
-  std::optional<double> first_stamp_after;         // the first frame past the gap (none: the sequence ended)
-  std::optional<double> relocalised_after_s;       // the first relocalisation before the next gap, from that frame
-  std::optional<double> new_map_after_s;           // the first new map started there, likewise
+  std::optional<double> first_stamp_after;    // the first frame past the gap (none: the sequence ended)
+  std::optional<double> relocalised_after_s;  // the first relocalisation before the next gap, from that frame
+  std::optional<double> new_map_after_s;      // the first new map started there, likewise
   // How wrong the relocalised pose is: the error of the estimated motion from the last frame before the gap to the
   // relocalised frame against the true motion (metres). Local, so a relocalisation to the right place counts as
   // right however the rest of the run drifted, and one to a copy of the place (repeated texture) shows its offset.

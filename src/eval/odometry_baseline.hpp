@@ -3,8 +3,8 @@
 // sequence. Methods: "rgbd" (photometric, cv::rgbd::RgbdOdometry), "icp", "rgbdicp".
 #include <string>
 
-#include "ilslam/pose.hpp"
 #include "ilslam/camera.hpp"
+#include "ilslam/pose.hpp"
 #include "io/tum_dataset.hpp"
 
 namespace ilslam {

@@ -59,29 +59,31 @@ class Panel {
   double Y(double y) const { return py_ + ph_ - (y - y0_) / (y1_ - y0_) * ph_; }
 
   void axes(const std::string& xlabel, const std::string& ylabel, const std::string& title) {
-    out_ << fmt::format("<rect x='{:.1f}' y='{:.1f}' width='{:.1f}' height='{:.1f}' fill='none' stroke='#444'/>\n",
-                        px_, py_, pw_, ph_);
+    out_ << fmt::format("<rect x='{:.1f}' y='{:.1f}' width='{:.1f}' height='{:.1f}' fill='none' stroke='#444'/>\n", px_,
+                        py_, pw_, ph_);
     for (double t : ticks(x0_, x1_)) {
-      out_ << fmt::format("<line x1='{0:.1f}' y1='{1:.1f}' x2='{0:.1f}' y2='{2:.1f}' stroke='#ddd'/>"
-                          "<text x='{0:.1f}' y='{3:.1f}' font-size='11' text-anchor='middle'>{4:g}</text>\n",
-                          X(t), py_, py_ + ph_, py_ + ph_ + 14, t);
+      out_ << fmt::format(
+          "<line x1='{0:.1f}' y1='{1:.1f}' x2='{0:.1f}' y2='{2:.1f}' stroke='#ddd'/>"
+          "<text x='{0:.1f}' y='{3:.1f}' font-size='11' text-anchor='middle'>{4:g}</text>\n",
+          X(t), py_, py_ + ph_, py_ + ph_ + 14, t);
     }
     for (double t : ticks(y0_, y1_)) {
-      out_ << fmt::format("<line x1='{0:.1f}' y1='{1:.1f}' x2='{2:.1f}' y2='{1:.1f}' stroke='#ddd'/>"
-                          "<text x='{3:.1f}' y='{4:.1f}' font-size='11' text-anchor='end'>{5:g}</text>\n",
-                          px_, Y(t), px_ + pw_, px_ - 4, Y(t) + 4, t);
+      out_ << fmt::format(
+          "<line x1='{0:.1f}' y1='{1:.1f}' x2='{2:.1f}' y2='{1:.1f}' stroke='#ddd'/>"
+          "<text x='{3:.1f}' y='{4:.1f}' font-size='11' text-anchor='end'>{5:g}</text>\n",
+          px_, Y(t), px_ + pw_, px_ - 4, Y(t) + 4, t);
     }
     out_ << fmt::format("<text x='{:.1f}' y='{:.1f}' font-size='12' text-anchor='middle'>{}</text>\n", px_ + pw_ / 2,
                         py_ + ph_ + 32, xlabel);
-    out_ << fmt::format("<text transform='translate({:.1f},{:.1f}) rotate(-90)' font-size='12' "
-                        "text-anchor='middle'>{}</text>\n",
-                        px_ - 44, py_ + ph_ / 2, ylabel);
-    out_ << fmt::format("<text x='{:.1f}' y='{:.1f}' font-size='13' font-weight='bold'>{}</text>\n", px_,
-                        py_ - 8, escapeXml(title));
+    out_ << fmt::format(
+        "<text transform='translate({:.1f},{:.1f}) rotate(-90)' font-size='12' "
+        "text-anchor='middle'>{}</text>\n",
+        px_ - 44, py_ + ph_ / 2, ylabel);
+    out_ << fmt::format("<text x='{:.1f}' y='{:.1f}' font-size='13' font-weight='bold'>{}</text>\n", px_, py_ - 8,
+                        escapeXml(title));
   }
 
-  void polyline(const std::vector<double>& xs, const std::vector<double>& ys, const std::string& colour,
-                double width) {
+  void polyline(const std::vector<double>& xs, const std::vector<double>& ys, const std::string& colour, double width) {
     out_ << "<polyline fill='none' stroke='" << colour << "' stroke-width='" << width << "' points='";
     for (std::size_t k = 0; k < xs.size(); ++k) out_ << fmt::format("{:.1f},{:.1f} ", X(xs[k]), Y(ys[k]));
     out_ << "'/>\n";
@@ -95,9 +97,10 @@ class Panel {
   void legend(const std::vector<std::pair<std::string, std::string>>& entries) {
     double y = py_ + 14;
     for (const auto& [label, colour] : entries) {
-      out_ << fmt::format("<line x1='{0:.1f}' y1='{1:.1f}' x2='{2:.1f}' y2='{1:.1f}' stroke='{3}' stroke-width='2'/>"
-                          "<text x='{4:.1f}' y='{5:.1f}' font-size='11'>{6}</text>\n",
-                          px_ + pw_ - 130, y, px_ + pw_ - 110, colour, px_ + pw_ - 104, y + 4, label);
+      out_ << fmt::format(
+          "<line x1='{0:.1f}' y1='{1:.1f}' x2='{2:.1f}' y2='{1:.1f}' stroke='{3}' stroke-width='2'/>"
+          "<text x='{4:.1f}' y='{5:.1f}' font-size='11'>{6}</text>\n",
+          px_ + pw_ - 130, y, px_ + pw_ - 110, colour, px_ + pw_ - 104, y + 4, label);
       y += 16;
     }
   }
@@ -132,9 +135,10 @@ void save(const std::filesystem::path& file, const std::string& title, const std
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
   std::ofstream out(file);
   if (!out) throw std::runtime_error(locate(file, 0, "cannot open for writing"));
-  out << fmt::format("<svg xmlns='http://www.w3.org/2000/svg' width='{0}' height='{1}' viewBox='0 0 {0} {1}' "
-                     "font-family='sans-serif'>\n<rect width='100%' height='100%' fill='white'/>\n",
-                     w, h)
+  out << fmt::format(
+             "<svg xmlns='http://www.w3.org/2000/svg' width='{0}' height='{1}' viewBox='0 0 {0} {1}' "
+             "font-family='sans-serif'>\n<rect width='100%' height='100%' fill='white'/>\n",
+             w, h)
       << fmt::format("<text x='20' y='22' font-size='15' font-weight='bold'>{}</text>\n", escapeXml(title))
       << body.str() << "</svg>\n";
   if (!out) throw std::runtime_error(locate(file, 0, "write failed"));
@@ -180,8 +184,7 @@ void writeAtePlotSvg(const std::filesystem::path& file, const AteResult& ate, co
   err.polyline(t, ate.errors, "#e33", 1.2);
   err.segment(t0, ate.stats.rmse, t1, ate.stats.rmse, "#555", 0.8);
   err.legend({{"error", "#e33"}, {"rmse", "#555"}});
-  save(file, title + fmt::format(" - ATE RMSE {:.4f} m ({} pairs)", ate.stats.rmse, ate.stats.count), svg, 1120,
-       580);
+  save(file, title + fmt::format(" - ATE RMSE {:.4f} m ({} pairs)", ate.stats.rmse, ate.stats.count), svg, 1120, 580);
 }
 
 void writeRpePlotSvg(const std::filesystem::path& file, const RpeResult& rpe, const std::string& title) {

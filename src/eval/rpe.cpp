@@ -49,13 +49,9 @@ std::vector<double> indexAlong(const std::vector<Eigen::Isometry3d>& poses, cons
                                DeltaUnit unit) {
   std::vector<double> index(poses.size(), 0.0);
   switch (unit) {
-    case DeltaUnit::Seconds:
-      return stamps;
-    case DeltaUnit::Frames:
-      std::iota(index.begin(), index.end(), 0.0);
-      return index;
-    default:
-      break;
+    case DeltaUnit::Seconds: return stamps;
+    case DeltaUnit::Frames: std::iota(index.begin(), index.end(), 0.0); return index;
+    default: break;
   }
   double sum = 0;
   for (std::size_t k = 0; k + 1 < poses.size(); ++k) {
@@ -96,8 +92,9 @@ RpeResult computeRpe(const Trajectory& ground_truth, const Trajectory& estimate,
     returned.insert(findClosestIndex(est_stamps, t_gt - options.offset));
   }
   if (returned.size() < 2)
-    throw std::invalid_argument("too few overlapping time stamps between ground truth and estimate; are these the "
-                                "right files?");
+    throw std::invalid_argument(
+        "too few overlapping time stamps between ground truth and estimate; are these the "
+        "right files?");
 
   const std::vector<double> index = indexAlong(est_T, est_stamps, options.unit);
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
@@ -130,15 +127,19 @@ RpeResult computeRpe(const Trajectory& ground_truth, const Trajectory& estimate,
     Eigen::Isometry3d est_rel = ominus(est_T[j], est_T[i]);
     est_rel.translation() *= options.scale;
     const Eigen::Isometry3d error = ominus(est_rel, ominus(gt_T[g1], gt_T[g0]));
-    const RpePair p{est_stamps[i], est_stamps[j], gt_stamps[g0], gt_stamps[g1], error.translation().norm(),
+    const RpePair p{est_stamps[i],
+                    est_stamps[j],
+                    gt_stamps[g0],
+                    gt_stamps[g1],
+                    error.translation().norm(),
                     rotationAngle(error.linear())};
     r.pairs.push_back(p);
     trans.push_back(p.translation);
     rot_deg.push_back(p.rotation * 180.0 / M_PI);
   }
   if (r.pairs.size() < 2)
-    throw std::invalid_argument(fmt::format("found only {} matching pose pairs; check the files and the delta",
-                                            r.pairs.size()));
+    throw std::invalid_argument(
+        fmt::format("found only {} matching pose pairs; check the files and the delta", r.pairs.size()));
   r.translation = summarize(trans);
   r.rotation_deg = summarize(rot_deg);
   return r;

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "ilslam/pose.hpp"
 #include "eval/statistics.hpp"
+#include "ilslam/pose.hpp"
 
 namespace ilslam {
 

@@ -14,14 +14,14 @@ namespace ilslam {
 
 struct LineFeature {
   static constexpr int kSamples = 5;
-  cv::Point2f s, e;                  // endpoints, undistorted
-  float length = 0, angle = 0;       // angle of s -> e in (-pi, pi]; LSD orients segments by gradient polarity
-  float response = 0;                // mean gradient magnitude along the segment
+  cv::Point2f s, e;             // endpoints, undistorted
+  float length = 0, angle = 0;  // angle of s -> e in (-pi, pi]; LSD orients segments by gradient polarity
+  float response = 0;           // mean gradient magnitude along the segment
   std::array<cv::Point2f, kSamples> raw_samples;  // S, Q1, M, Q2, E in the raw (distorted) image
   // The 3D line (camera frame) fitted to the samples with valid depth, endpoints on the rays of s and e.
   bool has_3d = false;
   Eigen::Vector3d Pc_s = Eigen::Vector3d::Zero(), Pc_e = Eigen::Vector3d::Zero();
-  int depth_samples = 0;             // samples with valid depth
+  int depth_samples = 0;  // samples with valid depth
 };
 
 // The five samples S, Q1, M, Q2, E of the segment a -> b.

@@ -107,8 +107,10 @@ std::vector<cv::KeyPoint> distributeQuadtree(const std::vector<cv::KeyPoint>& kp
         it->leaf = true;
         continue;
       }
-      Node children[4] = {{ul, {hx, hy}, {}, false}, {{hx, ul.y}, {br.x, hy}, {}, false},
-                          {{ul.x, hy}, {hx, br.y}, {}, false}, {{hx, hy}, br, {}, false}};
+      Node children[4] = {{ul, {hx, hy}, {}, false},
+                          {{hx, ul.y}, {br.x, hy}, {}, false},
+                          {{ul.x, hy}, {hx, br.y}, {}, false},
+                          {{hx, hy}, br, {}, false}};
       for (const auto& kp : it->kps) {
         const int c = (kp.pt.x >= hx ? 1 : 0) + (kp.pt.y >= hy ? 2 : 0);
         children[c].kps.push_back(kp);
@@ -124,8 +126,9 @@ std::vector<cv::KeyPoint> distributeQuadtree(const std::vector<cv::KeyPoint>& kp
   }
   std::vector<cv::KeyPoint> out;
   for (const auto& node : nodes) {
-    const auto best = std::max_element(node.kps.begin(), node.kps.end(),
-                                       [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response < b.response; });
+    const auto best =
+        std::max_element(node.kps.begin(), node.kps.end(),
+                         [](const cv::KeyPoint& a, const cv::KeyPoint& b) { return a.response < b.response; });
     out.push_back(*best);
   }
   return out;
@@ -198,7 +201,8 @@ void OrbExtractor::extract(const cv::Mat& gray, std::vector<cv::KeyPoint>& keypo
     if (l == 0) pyramid[0] = gray;
     else
       cv::resize(pyramid[l - 1], pyramid[l],
-                 cv::Size(static_cast<int>(std::round(gray.cols / scales_[l])), static_cast<int>(std::round(gray.rows / scales_[l]))),
+                 cv::Size(static_cast<int>(std::round(gray.cols / scales_[l])),
+                          static_cast<int>(std::round(gray.rows / scales_[l]))),
                  0, 0, cv::INTER_LINEAR);
     const cv::Mat& img = pyramid[l];
     const int x0 = kEdge - 3, y0 = kEdge - 3, x1 = img.cols - kEdge + 3, y1 = img.rows - kEdge + 3;
@@ -219,7 +223,8 @@ void OrbExtractor::extract(const cv::Mat& gray, std::vector<cv::KeyPoint>& keypo
         if (cell_kps.empty()) cv::FAST(roi, cell_kps, settings_.fast_min_threshold, true);
         for (auto& kp : cell_kps) {
           kp.pt += cv::Point2f(static_cast<float>(cx0), static_cast<float>(cy0));
-          if (kp.pt.x < kEdge || kp.pt.y < kEdge || kp.pt.x >= img.cols - kEdge || kp.pt.y >= img.rows - kEdge) continue;
+          if (kp.pt.x < kEdge || kp.pt.y < kEdge || kp.pt.x >= img.cols - kEdge || kp.pt.y >= img.rows - kEdge)
+            continue;
           if (!exclude.empty()) {
             const int x0 = std::min(exclude.cols - 1, static_cast<int>(kp.pt.x * scales_[l]));
             const int y0 = std::min(exclude.rows - 1, static_cast<int>(kp.pt.y * scales_[l]));

@@ -21,8 +21,8 @@ class OrbExtractor {
                const cv::Mat& exclude = cv::Mat()) const;
 
   const OrbSettings& settings() const { return settings_; }
-  const std::vector<double>& scales() const { return scales_; }       // scale of each level (1, 1.2, 1.44, ...)
-  const std::vector<double>& sigma2() const { return sigma2_; }       // scale^2: variance of a level's position
+  const std::vector<double>& scales() const { return scales_; }  // scale of each level (1, 1.2, 1.44, ...)
+  const std::vector<double>& sigma2() const { return sigma2_; }  // scale^2: variance of a level's position
   const std::vector<double>& invSigma2() const { return inv_sigma2_; }
 
  private:

@@ -185,8 +185,8 @@ FrameFilter::LineCandidates FrameFilter::lineCandidates(const cv::Mat& gray) con
   return c;
 }
 
-std::vector<LineFeature> FrameFilter::staticLines(LineCandidates candidates, const cv::Mat& depth,
-                                                  const cv::Mat& mask, const EpipolarResult& epipolar,
+std::vector<LineFeature> FrameFilter::staticLines(LineCandidates candidates, const cv::Mat& depth, const cv::Mat& mask,
+                                                  const EpipolarResult& epipolar,
                                                   const ReprojectionResult& reprojection, TrackOutput& out) const {
   const auto t0 = std::chrono::steady_clock::now();
   const DynamicSettings& dyn = settings_.dynamic;
@@ -198,9 +198,9 @@ std::vector<LineFeature> FrameFilter::staticLines(LineCandidates candidates, con
     if (!candidates.flow.empty()) {
       out.lines_removed_by_epipolar =
           epipolarCheckLines(all, candidates.flow, epipolar, dyn, settings_.line_epipolar, removal);
-      out.lines_removed_by_epipolar += reprojectionCheckLines(all, candidates.flow, prev_depth_, camera_K_,
-                                                              camera_dist_, reprojection, dyn,
-                                                              settings_.line_epipolar, removal);
+      out.lines_removed_by_epipolar +=
+          reprojectionCheckLines(all, candidates.flow, prev_depth_, camera_K_, camera_dist_, reprojection, dyn,
+                                 settings_.line_epipolar, removal);
     }
   }
   std::vector<LineFeature> kept;

@@ -26,8 +26,8 @@ struct RegionSource {
   // The frame's detections; called once, after the features are extracted (it may wait for a detector). Null: none.
   std::function<std::vector<Detection>()> detections;
   bool detector_running = false;  // detections() waits for a detector: do the work that does not need them first
-  double extra_margin_px = 0;   // the detections are of an earlier frame (asynchronous detection): grow the boxes
-  bool one_frame_late = false;  // apply them to the next frame instead (DetectorSettings::previous_frame)
+  double extra_margin_px = 0;     // the detections are of an earlier frame (asynchronous detection): grow the boxes
+  bool one_frame_late = false;    // apply them to the next frame instead (DetectorSettings::previous_frame)
 };
 
 // A frame after the filter: every extracted keypoint with its descriptor, which of them are static (keep), and what
@@ -35,11 +35,11 @@ struct RegionSource {
 struct FilteredFrame {
   std::vector<cv::KeyPoint> keypoints;
   cv::Mat descriptors;
-  std::vector<char> keep;          // 1: static, goes to tracking
-  cv::Mat depth;                   // the frame's depth, owned (the caller may reuse its buffer)
-  cv::Mat mask;                    // the dynamic mask, owned (empty without dynamic removal)
-  std::vector<LineFeature> lines;  // Point-Line frames: the static lines, with depth where it fits them
-  bool had_previous_frame = false; // the geometric checks had a frame to compare with
+  std::vector<char> keep;           // 1: static, goes to tracking
+  cv::Mat depth;                    // the frame's depth, owned (the caller may reuse its buffer)
+  cv::Mat mask;                     // the dynamic mask, owned (empty without dynamic removal)
+  std::vector<LineFeature> lines;   // Point-Line frames: the static lines, with depth where it fits them
+  bool had_previous_frame = false;  // the geometric checks had a frame to compare with
 };
 
 class FrameFilter {
@@ -73,7 +73,7 @@ class FrameFilter {
   cv::Mat camera_K_, camera_dist_;  // for the geometric checks on raw pixels (dist empty: undistorted camera)
   OrbExtractor extractor_;
   LineExtractor line_extractor_;
-  DetectionMemory detection_memory_;  // missed detections held for a few frames
+  DetectionMemory detection_memory_;                  // missed detections held for a few frames
   std::vector<Detection> previous_frame_detections_;  // RegionSource::one_frame_late
   cv::Mat prev_gray_, prev_mask_, prev_depth_;
   FeatureMode last_mode_ = FeatureMode::Point;

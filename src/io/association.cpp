@@ -22,7 +22,7 @@ std::vector<std::pair<std::size_t, std::size_t>> associateStamps(const std::vect
   // be closer to one of the two; stamps are unique within a list). So only neighbouring pairs are candidates: take
   // the best from a heap, unlink both stamps, and their outer neighbours become a new candidate.
   struct Node {
-    double t;          // the stamp on the common time line (second list: b + offset)
+    double t;           // the stamp on the common time line (second list: b + offset)
     std::size_t index;  // into first or second
     bool second;
   };
@@ -39,7 +39,7 @@ std::vector<std::pair<std::size_t, std::size_t>> associateStamps(const std::vect
 
   struct Candidate {
     double diff;
-    std::size_t i, j;        // into first, second
+    std::size_t i, j;         // into first, second
     std::size_t left, right;  // positions on the line
   };
   // The greedy order of associate.py: (|dt|, a, b) ascending; the heap's top is the smallest.
@@ -108,8 +108,8 @@ std::vector<StampedEntry> readStampedList(const std::filesystem::path& file, War
 }
 
 std::vector<std::string> formatAssociations(const std::vector<StampedEntry>& first,
-                                            const std::vector<StampedEntry>& second,
-                                            const AssociationOptions& options, bool first_only) {
+                                            const std::vector<StampedEntry>& second, const AssociationOptions& options,
+                                            bool first_only) {
   std::vector<double> a(first.size()), b(second.size());
   for (std::size_t i = 0; i < first.size(); ++i) a[i] = first[i].stamp;
   for (std::size_t j = 0; j < second.size(); ++j) b[j] = second[j].stamp;
@@ -120,11 +120,10 @@ std::vector<std::string> formatAssociations(const std::vector<StampedEntry>& fir
   };
   std::vector<std::string> lines;
   for (auto [i, j] : associateStamps(a, b, options)) {
-    if (first_only)
-      lines.push_back(fmt::format("{:f} {}", a[i], join(first[i].values)));
+    if (first_only) lines.push_back(fmt::format("{:f} {}", a[i], join(first[i].values)));
     else
-      lines.push_back(fmt::format("{:f} {} {:f} {}", a[i], join(first[i].values), b[j] - options.offset,
-                                  join(second[j].values)));
+      lines.push_back(
+          fmt::format("{:f} {} {:f} {}", a[i], join(first[i].values), b[j] - options.offset, join(second[j].values)));
   }
   return lines;
 }

@@ -34,7 +34,7 @@ std::vector<StampedEntry> readStampedList(const std::filesystem::path& file, War
 
 // The lines `ilslam associate` prints: "%f %s %f %s" as associate.py does (the second stamp minus the offset).
 std::vector<std::string> formatAssociations(const std::vector<StampedEntry>& first,
-                                            const std::vector<StampedEntry>& second,
-                                            const AssociationOptions& options, bool first_only = false);
+                                            const std::vector<StampedEntry>& second, const AssociationOptions& options,
+                                            bool first_only = false);
 
 }  // namespace ilslam

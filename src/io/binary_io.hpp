@@ -38,7 +38,8 @@ inline std::vector<std::uint8_t> readFileBytes(const std::filesystem::path& file
   if (size < 0) throw InputError(file, 0, "cannot read the " + noun);
   std::vector<std::uint8_t> b(static_cast<std::size_t>(size));
   in.seekg(0);
-  if (size > 0 && !in.read(reinterpret_cast<char*>(b.data()), size)) throw InputError(file, 0, "cannot read the " + noun);
+  if (size > 0 && !in.read(reinterpret_cast<char*>(b.data()), size))
+    throw InputError(file, 0, "cannot read the " + noun);
   return b;
 }
 
@@ -74,7 +75,8 @@ class BinaryWriter {
 // file, the byte offset and the record being read (setContext).
 class BoundedReader {
  public:
-  BoundedReader(const std::filesystem::path& file, const std::vector<std::uint8_t>& b, std::size_t end) : file_(file), b_(b), end_(end) {}
+  BoundedReader(const std::filesystem::path& file, const std::vector<std::uint8_t>& b, std::size_t end)
+      : file_(file), b_(b), end_(end) {}
   std::size_t pos() const { return pos_; }
   std::size_t left() const { return end_ - pos_; }
   void skip(std::size_t n) {
@@ -120,7 +122,8 @@ class BoundedReader {
   std::size_t count(const char* what, std::size_t min_bytes) {
     const std::uint32_t n = u32();
     if (std::uint64_t{n} * min_bytes > left())
-      fail(fmt::format("{} {} would need at least {} bytes, {} are left", n, what, std::uint64_t{n} * min_bytes, left()));
+      fail(fmt::format("{} {} would need at least {} bytes, {} are left", n, what, std::uint64_t{n} * min_bytes,
+                       left()));
     return n;
   }
   Eigen::Isometry3d pose() {

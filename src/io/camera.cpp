@@ -21,9 +21,7 @@ bool PinholeCamera::distorted() const {
   return std::any_of(distortion.begin(), distortion.end(), [](double d) { return d != 0.0; });
 }
 
-cv::Mat PinholeCamera::cameraMatrix() const {
-  return (cv::Mat_<double>(3, 3) << fx, 0, cx, 0, fy, cy, 0, 0, 1);
-}
+cv::Mat PinholeCamera::cameraMatrix() const { return (cv::Mat_<double>(3, 3) << fx, 0, cx, 0, fy, cy, 0, 0, 1); }
 
 cv::Mat PinholeCamera::distortionCoeffs() const {
   return (cv::Mat_<double>(1, 5) << distortion[0], distortion[1], distortion[2], distortion[3], distortion[4]);
@@ -47,18 +45,21 @@ PinholeCamera tumCameraPreset(const std::string& raw) {
   PinholeCamera c;
   // Values from the TUM RGB-D benchmark's camera calibration page (ROS default for depth, colour intrinsics).
   if (n == "fr1") {
-    c = {"fr1", 640, 480, 517.306408, 516.469215, 318.643040, 255.313989,
-         {0.262383, -0.953104, -0.005358, 0.002628, 1.163314}, 5000.0};
+    c = {"fr1",      640,        480,        517.306408,
+         516.469215, 318.643040, 255.313989, {0.262383, -0.953104, -0.005358, 0.002628, 1.163314},
+         5000.0};
   } else if (n == "fr2") {
-    c = {"fr2", 640, 480, 520.908620, 521.007327, 325.141442, 249.701764,
-         {0.231222, -0.784899, -0.003257, -0.000105, 0.917205}, 5000.0};
+    c = {"fr2",      640,        480,        520.908620,
+         521.007327, 325.141442, 249.701764, {0.231222, -0.784899, -0.003257, -0.000105, 0.917205},
+         5000.0};
   } else if (n == "fr3") {
     c = {"fr3", 640, 480, 535.4, 539.2, 320.1, 247.6, {0, 0, 0, 0, 0}, 5000.0};
   } else if (n == "bonn") {
     // The Bonn RGB-D Dynamic Dataset's page (https://www.ipb.uni-bonn.de/data/rgbd-dynamic-dataset/): fx fy cx cy,
     // distortion d0..d4 in OpenCV's order, depth PNGs scaled as TUM's (5000 per metre), 640x480.
-    c = {"bonn", 640, 480, 542.822841, 542.576870, 315.593520, 237.756098,
-         {0.039903, -0.099343, -0.000730, -0.000144, 0.0}, 5000.0};
+    c = {"bonn",     640,        480,        542.822841,
+         542.576870, 315.593520, 237.756098, {0.039903, -0.099343, -0.000730, -0.000144, 0.0},
+         5000.0};
   } else {
     throw std::invalid_argument("unknown camera preset '" + raw + "' (expected fr1, fr2, fr3 or bonn)");
   }

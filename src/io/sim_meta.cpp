@@ -62,8 +62,9 @@ std::optional<PinholeCamera> readSimMetaCamera(const std::filesystem::path& meta
   auto integer = [&](const char* key, int fallback) {
     const double d = number(key, fallback);
     if (d != std::floor(d) || d < 1 || d > 1 << 20)
-      throw InputError(meta, 0, fmt::format("settings.camera.{} must be a whole number of pixels in 1..{}, got {}", key,
-                                            1 << 20, d));
+      throw InputError(
+          meta, 0,
+          fmt::format("settings.camera.{} must be a whole number of pixels in 1..{}, got {}", key, 1 << 20, d));
     return static_cast<int>(d);
   };
   PinholeCamera cam = tumCameraPreset("fr3");

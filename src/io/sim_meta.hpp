@@ -1,6 +1,7 @@
 #pragma once
-// The camera (and the kidnap gaps) that `ilslam sim` recorded in a sequence's meta.json (`settings.camera`: name, width, height, fx, fy,
-// cx, cy, depth_factor), so that `ilslam run --camera auto` uses the intrinsics the sequence was rendered with.
+// The camera (and the kidnap gaps) that `ilslam sim` recorded in a sequence's meta.json (`settings.camera`: name,
+// width, height, fx, fy, cx, cy, depth_factor), so that `ilslam run --camera auto` uses the intrinsics the sequence was
+// rendered with.
 #include <filesystem>
 #include <optional>
 #include <utility>

@@ -48,8 +48,10 @@ std::vector<TextRow> readTextTable(const std::filesystem::path& file) {
   while (readLine(in, text, kMaxLine)) {
     ++number;
     if (text.size() > kMaxLine)
-      throw InputError(file, number, "line is longer than " + std::to_string(kMaxLine) + " characters (not a text list?)");
-    if (text.find('\0') != std::string::npos) throw InputError(file, number, "line contains a NUL byte (not a text list?)");
+      throw InputError(file, number,
+                       "line is longer than " + std::to_string(kMaxLine) + " characters (not a text list?)");
+    if (text.find('\0') != std::string::npos)
+      throw InputError(file, number, "line contains a NUL byte (not a text list?)");
     if (!text.empty() && text.back() == '\r') text.pop_back();
     if (text.empty() || text[0] == '#') continue;
     TextRow row;

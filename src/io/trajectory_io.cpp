@@ -42,8 +42,10 @@ Trajectory readTrajectory(const std::filesystem::path& file, Warnings* warnings)
     if (std::abs(norm - 1.0) > 1e-3 && normalised++ < 3)
       w.add(file, row.line, fmt::format("quaternion has norm {:.6f}, not 1; it is normalised", norm));
     if (v[0] < previous && non_increasing++ < 3)
-      w.add(file, row.line, fmt::format("time stamp {:.6f} is before the previous line's; poses are used in time "
-                                        "order", v[0]));
+      w.add(file, row.line,
+            fmt::format("time stamp {:.6f} is before the previous line's; poses are used in time "
+                        "order",
+                        v[0]));
     previous = std::max(previous, v[0]);
 
     StampedPose p;
@@ -53,8 +55,8 @@ Trajectory readTrajectory(const std::filesystem::path& file, Warnings* warnings)
     auto it = by_stamp.find(v[0]);
     if (it != by_stamp.end()) {
       if (repeated++ < 3)
-        w.add(file, row.line, fmt::format("time stamp {:.6f} repeats line {}; the later line is used", v[0],
-                                          it->second.second));
+        w.add(file, row.line,
+              fmt::format("time stamp {:.6f} repeats line {}; the later line is used", v[0], it->second.second));
       it->second = {p, row.line};
     } else {
       by_stamp.emplace(v[0], std::make_pair(p, row.line));

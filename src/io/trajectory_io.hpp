@@ -17,7 +17,6 @@ Trajectory readTrajectory(const std::filesystem::path& file, Warnings* warnings 
 // Writes the trajectory (stamps with 6 decimals, values with 9), through a temporary file renamed at the end, so
 // an existing file is never left half-written. Each line of `comment` is written as a '#' line first.
 // Throws std::runtime_error when the file cannot be written.
-void writeTrajectory(const std::filesystem::path& file, const Trajectory& trajectory,
-                     const std::string& comment = "");
+void writeTrajectory(const std::filesystem::path& file, const Trajectory& trajectory, const std::string& comment = "");
 
 }  // namespace ilslam

@@ -40,9 +40,9 @@ std::vector<FrameRecord> readAssociationsFile(const fs::path& file, Warnings& wa
   std::vector<FrameRecord> frames;
   for (const auto& row : readTextTable(file)) {
     if (row.fields.size() < 4)
-      throw InputError(file, row.line,
-                       fmt::format("expected 't_rgb rgb/x.png t_depth depth/y.png', found {} field(s)",
-                                   row.fields.size()));
+      throw InputError(
+          file, row.line,
+          fmt::format("expected 't_rgb rgb/x.png t_depth depth/y.png', found {} field(s)", row.fields.size()));
     FrameRecord r;
     r.rgb_stamp = parseNumber(file, row.line, row.fields[0], "the rgb time stamp");
     r.rgb = row.fields[1];

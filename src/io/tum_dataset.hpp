@@ -31,7 +31,7 @@ struct FrameRecord {
 
 struct RgbdFrame {
   std::size_t index = 0;
-  double timestamp = 0.0;        // the RGB stamp: trajectories are written at these
+  double timestamp = 0.0;  // the RGB stamp: trajectories are written at these
   double depth_timestamp = 0.0;
   cv::Mat rgb;    // CV_8UC3, BGR
   cv::Mat depth;  // CV_32FC1, metres; 0 where the sensor gave no measurement
@@ -65,7 +65,7 @@ class TumDataset {
 };
 
 // The image readers that TumDataset::load uses, for any caller with a path.
-cv::Mat readRgbImage(const std::filesystem::path& file);                        // CV_8UC3 BGR
+cv::Mat readRgbImage(const std::filesystem::path& file);                         // CV_8UC3 BGR
 cv::Mat readDepthImage(const std::filesystem::path& file, double depth_factor);  // CV_32FC1 metres
 
 }  // namespace ilslam

@@ -61,8 +61,7 @@ std::map<KeyFrame*, std::pair<int, KeyFramePtr>, KeyFrameIdLess> KeyFrameDatabas
       ++entry.first;
     }
   }
-  for (auto it = shared.begin(); it != shared.end();)
-    it = it->first->isBad() ? shared.erase(it) : std::next(it);
+  for (auto it = shared.begin(); it != shared.end();) it = it->first->isBad() ? shared.erase(it) : std::next(it);
   return shared;
 }
 

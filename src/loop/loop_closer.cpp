@@ -11,8 +11,8 @@
 #include <random>
 
 #include "feature/orb_extractor.hpp"
-#include "match/bow_matcher.hpp"
 #include "loop/vocabulary.hpp"
+#include "match/bow_matcher.hpp"
 #include "match/matcher.hpp"
 #include "optimize/bundle_adjustment.hpp"
 
@@ -425,8 +425,8 @@ bool LoopCloser::computeCorrection(const KeyFramePtr& kf) {
     for (std::size_t i = 0; i < current.size(); ++i) {
       if (!current[i] || current[i]->isBad() || kf->depth[i] <= 0) continue;
       const double z = kf->depth[i];
-      xa.emplace_back((kf->keys[i].pt.x - s.camera.cx) * z / s.camera.fx, (kf->keys[i].pt.y - s.camera.cy) * z / s.camera.fy,
-                      z);
+      xa.emplace_back((kf->keys[i].pt.x - s.camera.cx) * z / s.camera.fx,
+                      (kf->keys[i].pt.y - s.camera.cy) * z / s.camera.fy, z);
       xb.push_back(current[i]->position());
       xi.push_back(i);
     }
@@ -599,7 +599,8 @@ void LoopCloser::correctLoop(const KeyFramePtr& kf) {
     for (const auto& p : map_.mapPoints()) {
       if (p->isBad()) continue;
       auto it = point_corrected_by.find(p.get());
-      KeyFrame* a = anchorOf(it != point_corrected_by.end() ? it->second : p->reference(), p->observations(), before_map);
+      KeyFrame* a =
+          anchorOf(it != point_corrected_by.end() ? it->second : p->reference(), p->observations(), before_map);
       if (!a) continue;
       p->setPosition(moveOf(a) * p->position());
       p->updateNormalAndDepth();
@@ -609,9 +610,9 @@ void LoopCloser::correctLoop(const KeyFramePtr& kf) {
     for (const auto& l : map_.mapLines()) {
       if (l->isBad()) continue;
       auto it = line_corrected_by.find(l.get());
-      KeyFrame* preferred = it != line_corrected_by.end() ? it->second
-                                                          : (by_id.count(l->first_keyframe_id) ? by_id[l->first_keyframe_id]
-                                                                                               : nullptr);
+      KeyFrame* preferred = it != line_corrected_by.end()
+                                ? it->second
+                                : (by_id.count(l->first_keyframe_id) ? by_id[l->first_keyframe_id] : nullptr);
       KeyFrame* a = anchorOf(preferred, l->observations(), before_map);
       if (!a) continue;
       const Eigen::Isometry3d move = moveOf(a);
@@ -630,10 +631,11 @@ void LoopCloser::correctLoop(const KeyFramePtr& kf) {
       stats_.loops.emplace_back(kf->timestamp, match_kf_->timestamp);
     }
   }
-  spdlog::info("{}: keyframe {} (t {:.2f} s) with keyframe {} (t {:.2f} s), {} keyframes corrected, {} pose-graph "
-               "edges",
-               merge_ ? "maps merged" : "loop closed", kf->id, kf->timestamp, match_kf_->id, match_kf_->timestamp,
-               connected.size(), edges.size());
+  spdlog::info(
+      "{}: keyframe {} (t {:.2f} s) with keyframe {} (t {:.2f} s), {} keyframes corrected, {} pose-graph "
+      "edges",
+      merge_ ? "maps merged" : "loop closed", kf->id, kf->timestamp, match_kf_->id, match_kf_->timestamp,
+      connected.size(), edges.size());
   merge_ = false;
   last_loop_kf_id_ = kf->id;
   match_kf_.reset();

@@ -15,11 +15,11 @@
 #include <thread>
 #include <vector>
 
+#include "ilslam/types.hpp"
 #include "loop/keyframe_database.hpp"
 #include "map/map.hpp"
 #include "mapping/local_mapper.hpp"
 #include "optimize/line_residual.hpp"
-#include "ilslam/types.hpp"
 
 namespace ilslam {
 

@@ -219,14 +219,14 @@ Vocabulary Vocabulary::train(const std::vector<cv::Mat>& images, const Vocabular
     for (WordId w : seen) ++images_with[w];
   }
   for (std::size_t w = 0; w < v.wordCount(); ++w)
-    v.word_weights_[w] = std::log(static_cast<double>(used_images) / static_cast<double>(std::max<std::uint64_t>(1, images_with[w])));
+    v.word_weights_[w] =
+        std::log(static_cast<double>(used_images) / static_cast<double>(std::max<std::uint64_t>(1, images_with[w])));
   return v;
 }
 
 void Vocabulary::index() {
   const std::size_t n = parents_.size();
-  if (n == 0 || parents_[0] != kNoParent || centres_.size() != n)
-    throw std::runtime_error("the tree has no root");
+  if (n == 0 || parents_[0] != kNoParent || centres_.size() != n) throw std::runtime_error("the tree has no root");
   first_child_.assign(n, 0);
   child_count_.assign(n, 0);
   node_level_.assign(n, 0);

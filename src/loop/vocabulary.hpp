@@ -26,10 +26,10 @@ int hammingDistance(const BinaryDescriptor& a, const BinaryDescriptor& b);
 BinaryDescriptor kMajorityCentre(const std::vector<const BinaryDescriptor*>& members);
 
 struct VocabularyTrainingSettings {
-  int branching = 10;          // k
-  int levels = 5;              // L: words are at most L levels below the root
-  std::uint64_t seed = 1;      // k-means++ seeding; each node draws from its own stream, derived from this and its id
-  int max_iterations = 100;    // k-means rounds per node (it usually converges much earlier)
+  int branching = 10;        // k
+  int levels = 5;            // L: words are at most L levels below the root
+  std::uint64_t seed = 1;    // k-means++ seeding; each node draws from its own stream, derived from this and its id
+  int max_iterations = 100;  // k-means rounds per node (it usually converges much earlier)
 };
 
 struct VocabularyInfo {

@@ -53,21 +53,23 @@ Vocabulary Vocabulary::load(const std::filesystem::path& file) {
   r.bytes(magic, 8);
   const std::uint32_t version = r.u32();
   if (version != kVersion)
-    throw InputError(file, 0, "vocabulary format version " + std::to_string(version) + ", this build reads version " +
-                                  std::to_string(kVersion));
+    throw InputError(file, 0,
+                     "vocabulary format version " + std::to_string(version) + ", this build reads version " +
+                         std::to_string(kVersion));
   Vocabulary v;
   const std::uint32_t k = r.u32(), levels = r.u32(), descriptor_bytes = r.u32();
   v.training_images_ = r.u64();
   v.training_descriptors_ = r.u64();
   const std::uint32_t nodes = r.u32(), words = r.u32();
   if (k < 2 || k > 64 || levels < 1 || levels > 12 || descriptor_bytes != 32 || nodes == 0 || words >= nodes)
-    throw InputError(file, 0, "corrupt header (k " + std::to_string(k) + ", L " + std::to_string(levels) + ", " +
-                                  std::to_string(nodes) + " nodes, " + std::to_string(words) + " words)");
-  const std::uint64_t expected = kHeaderBytes + std::uint64_t{nodes} * kNodeBytes + std::uint64_t{words} * kWeightBytes +
-                                 kChecksumBytes;
+    throw InputError(file, 0,
+                     "corrupt header (k " + std::to_string(k) + ", L " + std::to_string(levels) + ", " +
+                         std::to_string(nodes) + " nodes, " + std::to_string(words) + " words)");
+  const std::uint64_t expected =
+      kHeaderBytes + std::uint64_t{nodes} * kNodeBytes + std::uint64_t{words} * kWeightBytes + kChecksumBytes;
   if (b.size() < expected)
-    throw InputError(file, 0, "truncated: " + std::to_string(b.size()) + " bytes, the header promises " +
-                                  std::to_string(expected));
+    throw InputError(
+        file, 0, "truncated: " + std::to_string(b.size()) + " bytes, the header promises " + std::to_string(expected));
   if (b.size() > expected)
     throw InputError(file, 0, std::to_string(b.size() - expected) + " unexpected bytes after the data");
   std::uint64_t stored = 0;
@@ -93,8 +95,9 @@ Vocabulary Vocabulary::load(const std::filesystem::path& file) {
     throw InputError(file, 0, std::string("corrupt tree: ") + e.what());
   }
   if (v.word_nodes_.size() != words)
-    throw InputError(file, 0, "corrupt: the tree has " + std::to_string(v.word_nodes_.size()) + " words, the header " +
-                                  std::to_string(words));
+    throw InputError(file, 0,
+                     "corrupt: the tree has " + std::to_string(v.word_nodes_.size()) + " words, the header " +
+                         std::to_string(words));
   return v;
 }
 

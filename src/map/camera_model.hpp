@@ -19,7 +19,7 @@ struct SensorModel {
   // a Kinect v1's ~1.5 mm at 1 m, 18 mm at 3.5 m is about 0.07 px at bf = 40); <= 0: ORB-SLAM's u_right residual.
   double disparity_sigma_px = 0.0;
   double depth_relative_error = 0.0;  // plus this share of the depth (calibration, registration), in quadrature
-  double depth_threshold = 3.0;  // m: nearer points are "close" (reliable depth); farther ones are not created
+  double depth_threshold = 3.0;       // m: nearer points are "close" (reliable depth); farther ones are not created
   std::vector<double> scales, sigma2, inv_sigma2;
   double log_scale_factor = std::log(1.2);
   int levels = 8;

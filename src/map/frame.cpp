@@ -13,7 +13,8 @@ std::vector<char> keepOutside(const std::vector<cv::KeyPoint>& raw, const cv::Ma
   std::vector<char> keep(raw.size(), 1);
   if (exclude.empty()) return keep;
   for (std::size_t i = 0; i < raw.size(); ++i) {
-    const int x = std::clamp(cvRound(raw[i].pt.x), 0, exclude.cols - 1), y = std::clamp(cvRound(raw[i].pt.y), 0, exclude.rows - 1);
+    const int x = std::clamp(cvRound(raw[i].pt.x), 0, exclude.cols - 1),
+              y = std::clamp(cvRound(raw[i].pt.y), 0, exclude.rows - 1);
     keep[i] = exclude.at<uint8_t>(y, x) == 0;
   }
   return keep;
@@ -72,7 +73,11 @@ void Frame::init(const std::vector<cv::KeyPoint>& raw, const cv::Mat& desc, cons
 
 Frame::Frame(std::uint64_t id_, double timestamp_, std::vector<cv::KeyPoint> keys_, cv::Mat descriptors_,
              std::vector<float> depth_, const SensorModel* sensor_)
-    : id(id_), timestamp(timestamp_), sensor(sensor_), keys(std::move(keys_)), descriptors(std::move(descriptors_)),
+    : id(id_),
+      timestamp(timestamp_),
+      sensor(sensor_),
+      keys(std::move(keys_)),
+      descriptors(std::move(descriptors_)),
       depth(std::move(depth_)) {
   u_right.assign(keys.size(), -1.0f);
   for (std::size_t k = 0; k < keys.size(); ++k)

@@ -34,7 +34,6 @@ class FeatureGrid {
 
 class Frame {
  public:
-
   // Extracts features from a grey image and looks their depth up (depth: CV_32F metres, 0 = none). Keypoints where
   // `exclude` (CV_8U, same size; may be empty) is non-zero are dropped before anything else sees them.
   Frame(std::uint64_t id, double timestamp, const cv::Mat& gray, const cv::Mat& depth, const cv::Mat& exclude,
@@ -50,25 +49,25 @@ class Frame {
   std::uint64_t id;
   double timestamp;
   const SensorModel* sensor;
-  std::vector<cv::KeyPoint> keys;            // undistorted positions
-  cv::Mat descriptors;                       // N x 32
-  std::vector<float> depth;                  // metres, <= 0 where unknown
-  std::vector<float> u_right;                // virtual right coordinate, < 0 where unknown
+  std::vector<cv::KeyPoint> keys;                 // undistorted positions
+  cv::Mat descriptors;                            // N x 32
+  std::vector<float> depth;                       // metres, <= 0 where unknown
+  std::vector<float> u_right;                     // virtual right coordinate, < 0 where unknown
   std::vector<std::shared_ptr<MapPoint>> points;  // matched map points (null where none)
   std::vector<char> outlier;
   Eigen::Isometry3d T_cw = Eigen::Isometry3d::Identity();
-  std::shared_ptr<KeyFrame> reference;       // the keyframe this frame was tracked against
-  int excluded = 0;                          // keypoints dropped by the exclusion mask
-  cv::Mat depth_image;                       // CV_32F metres, for checks against the map (shallow copy)
-  cv::Mat dynamic_mask;                      // CV_8U, non-zero in dynamic regions (may be empty)
-  std::vector<cv::Vec3b> colours;            // BGR at each keypoint (empty: no colour image, e.g. synthetic frames)
+  std::shared_ptr<KeyFrame> reference;  // the keyframe this frame was tracked against
+  int excluded = 0;                     // keypoints dropped by the exclusion mask
+  cv::Mat depth_image;                  // CV_32F metres, for checks against the map (shallow copy)
+  cv::Mat dynamic_mask;                 // CV_8U, non-zero in dynamic regions (may be empty)
+  std::vector<cv::Vec3b> colours;       // BGR at each keypoint (empty: no colour image, e.g. synthetic frames)
   // With keyframe_image_step > 0 a keyframe made from this frame keeps its colour, depth and dynamic mask at
   // 1/step of the size, for the dense map export (colour_image: BGR, shallow copy).
   cv::Mat colour_image;
   int keyframe_image_step = 0;
   // The feature-aware decision travels with the frame: in Point-Line mode `lines` holds the static LSD segments.
   FeatureMode mode = FeatureMode::Point;
-  double quality = 0;                        // Q of Eq. 1
+  double quality = 0;  // Q of Eq. 1
   std::vector<LineFeature> lines;
   std::vector<std::shared_ptr<MapLine>> line_matches;  // per line, null where none
   std::vector<char> line_outlier;

@@ -35,21 +35,49 @@ KeyFrame::Images keptImages(const Frame& f) {
 }  // namespace
 
 KeyFrame::KeyFrame(std::uint64_t id_, const Frame& f)
-    : id(id_), frame_id(f.id), timestamp(f.timestamp), sensor(f.sensor), keys(f.keys),
-      descriptors(f.descriptors.clone()), depth(f.depth), u_right(f.u_right), mode(f.mode), lines(f.lines),
-      colours(f.colours), images(keptImages(f)), bow(f.bow), bow_features(f.bow_features),
-      dynamic_fraction(dynamicFraction(f)), T_cw_(f.T_cw),
-      points_(f.keys.size()), map_lines_(f.lines.size()) {
+    : id(id_),
+      frame_id(f.id),
+      timestamp(f.timestamp),
+      sensor(f.sensor),
+      keys(f.keys),
+      descriptors(f.descriptors.clone()),
+      depth(f.depth),
+      u_right(f.u_right),
+      mode(f.mode),
+      lines(f.lines),
+      colours(f.colours),
+      images(keptImages(f)),
+      bow(f.bow),
+      bow_features(f.bow_features),
+      dynamic_fraction(dynamicFraction(f)),
+      T_cw_(f.T_cw),
+      points_(f.keys.size()),
+      map_lines_(f.lines.size()) {
   grid_.build(keys, *sensor);
   anchor_ = id == 0;
 }
 
 KeyFrame::KeyFrame(KeyFrameData d)
-    : id(d.id), frame_id(d.frame_id), timestamp(d.timestamp), sensor(d.sensor), keys(std::move(d.keys)),
-      descriptors(d.descriptors), depth(std::move(d.depth)), u_right(std::move(d.u_right)), mode(d.mode),
-      lines(std::move(d.lines)), colours(std::move(d.colours)), images(), bow(std::move(d.bow)),
-      bow_features(std::move(d.bow_features)), dynamic_fraction(d.dynamic_fraction), T_cw_(d.T_cw),
-      points_(keys.size()), map_lines_(lines.size()), bad_(d.bad), T_cp_(d.T_cp) {
+    : id(d.id),
+      frame_id(d.frame_id),
+      timestamp(d.timestamp),
+      sensor(d.sensor),
+      keys(std::move(d.keys)),
+      descriptors(d.descriptors),
+      depth(std::move(d.depth)),
+      u_right(std::move(d.u_right)),
+      mode(d.mode),
+      lines(std::move(d.lines)),
+      colours(std::move(d.colours)),
+      images(),
+      bow(std::move(d.bow)),
+      bow_features(std::move(d.bow_features)),
+      dynamic_fraction(d.dynamic_fraction),
+      T_cw_(d.T_cw),
+      points_(keys.size()),
+      map_lines_(lines.size()),
+      bad_(d.bad),
+      T_cp_(d.T_cp) {
   const std::size_t n = keys.size();
   if (!sensor || depth.size() != n || u_right.size() != n || (!colours.empty() && colours.size() != n) ||
       (n > 0 && (descriptors.rows != static_cast<int>(n) || descriptors.cols != 32 || descriptors.type() != CV_8U)))

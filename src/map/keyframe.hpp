@@ -22,7 +22,7 @@ struct KeyFrameData {
   double timestamp = 0;
   const SensorModel* sensor = nullptr;
   std::vector<cv::KeyPoint> keys;
-  cv::Mat descriptors;  // keys.size() x 32 CV_8U
+  cv::Mat descriptors;                // keys.size() x 32 CV_8U
   std::vector<float> depth, u_right;  // keys.size() each
   FeatureMode mode = FeatureMode::Point;
   std::vector<LineFeature> lines;
@@ -69,7 +69,9 @@ class KeyFrame {
   // Share of the frame that was dynamic: the larger of the keypoints removed as dynamic (of all extracted) and the
   // dynamic mask's area. Loop closing ignores keyframes that were mostly dynamic.
   const float dynamic_fraction;
-  cv::Vec3b colourAt(std::size_t index) const { return index < colours.size() ? colours[index] : cv::Vec3b(128, 128, 128); }
+  cv::Vec3b colourAt(std::size_t index) const {
+    return index < colours.size() ? colours[index] : cv::Vec3b(128, 128, 128);
+  }
 
   // The map of the atlas the keyframe belongs to (tracking starts a new map when it is lost; a merge moves a map's
   // keyframes into the older one), and whether it anchors its map: the first keyframe of every map is never culled
@@ -120,7 +122,7 @@ class KeyFrame {
   // from its points' observations; keeps its pose relative to its parent so trajectories can still be written.
   void setBad();
   Eigen::Isometry3d poseRelativeToParent() const;  // valid after setBad
-  void setNotErase(bool v);  // protects a keyframe while another thread uses it
+  void setNotErase(bool v);                        // protects a keyframe while another thread uses it
 
  private:
   void sortConnections();

@@ -1,5 +1,6 @@
 #include "map/map.hpp"
 
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -46,6 +47,12 @@ std::size_t Map::keyFrameCount() const {
   std::lock_guard<std::mutex> l(mutex_);
   return keyframes_.size();
 }
+std::size_t Map::atlasMapCount() const {
+  std::lock_guard<std::mutex> l(mutex_);
+  std::set<int> ids;
+  for (const auto& [id, kf] : keyframes_) ids.insert(kf->mapId());
+  return ids.size();
+}
 std::size_t Map::mapPointCount() const {
   std::lock_guard<std::mutex> l(mutex_);
   return points_.size();
@@ -88,8 +95,7 @@ void Map::clear() {
 void Map::reserveIds(std::uint64_t keyframe, std::uint64_t point, std::uint64_t line, int map) {
   auto raise = [](auto& counter, auto value) {
     auto current = counter.load();
-    while (current < value && !counter.compare_exchange_weak(current, value)) {
-    }
+    while (current < value && !counter.compare_exchange_weak(current, value)) {}
   };
   raise(next_kf_id_, keyframe);
   raise(next_point_id_, point);

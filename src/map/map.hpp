@@ -38,6 +38,9 @@ class Map {
   // id when it starts a new map after a loss, and a merge moves a map's keyframes into an older map.
   int newMapId() { return next_map_id_++; }
   int mapsCreated() const { return next_map_id_.load(); }
+  // Maps of the atlas now: the distinct map ids of the active keyframes (a loaded file's maps included, merged ones
+  // gone).
+  std::size_t atlasMapCount() const;
   // Counters past loaded content (a map file's ids); never lowers them.
   void reserveIds(std::uint64_t keyframe, std::uint64_t point, std::uint64_t line, int map);
   // The ids the counters give next, without taking them (a map file stores them).

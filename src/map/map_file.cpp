@@ -33,8 +33,10 @@ constexpr std::size_t kHeaderBytes = 9 + 4 + 8 + (8 + 9 * 8) + 8 + (4 + 8) + 16 
 constexpr std::size_t kChecksumBytes = 8;
 // The smallest record of each kind (all its variable-length parts empty): the bound on a count.
 constexpr std::size_t kPoseBytes = 12 * 8;
-constexpr std::size_t kKeyFrameMinBytes = 8 + 8 + 8 + 1 + 4 + 4 + 1 + 1 + 2 * kPoseBytes + 8 + 4 + 4 + 4 + 1 + 4 + 4 + 4 + 4 + 4;
-constexpr std::size_t kKeyPointBytes = 7 * 4 + 2 * 4 + 32;  // x y size angle response octave class_id depth u_right, descriptor
+constexpr std::size_t kKeyFrameMinBytes =
+    8 + 8 + 8 + 1 + 4 + 4 + 1 + 1 + 2 * kPoseBytes + 8 + 4 + 4 + 4 + 1 + 4 + 4 + 4 + 4 + 4;
+constexpr std::size_t kKeyPointBytes =
+    7 * 4 + 2 * 4 + 32;  // x y size angle response octave class_id depth u_right, descriptor
 constexpr std::size_t kLineBytes = 7 * 4 + 10 * 4 + 1 + 6 * 8 + 4;
 constexpr std::size_t kPointMinBytes = 3 * 8 + 3 * 8 + 3 + 3 * 4 + 4;
 constexpr std::size_t kMapLineMinBytes = 2 * 8 + 6 * 8 + 4 + 2 * 4 + 4;
@@ -85,22 +87,28 @@ void checkCompatible(const fs::path& file, const MapFileHeader& m, const MapFile
                 same(m.cx, e.cx) && same(m.cy, e.cy);
   for (int k = 0; k < 5; ++k) camera = camera && same(m.distortion[k], e.distortion[k]);
   if (!camera)
-    throw InputError(file, 0, fmt::format("the map was made with another camera ({}); this run's camera is {}: load it "
-                                          "with the camera settings it was made with",
-                                          describeCamera(m), describeCamera(e)));
+    throw InputError(file, 0,
+                     fmt::format("the map was made with another camera ({}); this run's camera is {}: load it "
+                                 "with the camera settings it was made with",
+                                 describeCamera(m), describeCamera(e)));
   if (!same(m.bf, e.bf))
-    throw InputError(file, 0, fmt::format("the map was made with a virtual baseline bf = {} px, this run's is {} "
-                                          "(virtual_baseline_m x fx)", m.bf, e.bf));
+    throw InputError(file, 0,
+                     fmt::format("the map was made with a virtual baseline bf = {} px, this run's is {} "
+                                 "(virtual_baseline_m x fx)",
+                                 m.bf, e.bf));
   if (m.orb_levels != e.orb_levels || !same(m.orb_scale_factor, e.orb_scale_factor))
-    throw InputError(file, 0, fmt::format("the map was made with an ORB pyramid of {} levels at scale {}, this run's "
-                                          "has {} levels at scale {} (orb.levels, orb.scale_factor)",
-                                          m.orb_levels, m.orb_scale_factor, e.orb_levels, e.orb_scale_factor));
+    throw InputError(file, 0,
+                     fmt::format("the map was made with an ORB pyramid of {} levels at scale {}, this run's "
+                                 "has {} levels at scale {} (orb.levels, orb.scale_factor)",
+                                 m.orb_levels, m.orb_scale_factor, e.orb_levels, e.orb_scale_factor));
   if (m.vocabulary_words == 0 && e.vocabulary_words > 0 && can_transform) return;  // bags of words made on load
   if (m.vocabulary_words != e.vocabulary_words || m.vocabulary_fingerprint != e.vocabulary_fingerprint)
-    throw InputError(file, 0, fmt::format("the map was made with another vocabulary ({} words, fingerprint {:016x}); "
-                                          "this run's has {} words (fingerprint {:016x}): its bags of words do not "
-                                          "compare", m.vocabulary_words, m.vocabulary_fingerprint, e.vocabulary_words,
-                                          e.vocabulary_fingerprint));
+    throw InputError(
+        file, 0,
+        fmt::format("the map was made with another vocabulary ({} words, fingerprint {:016x}); "
+                    "this run's has {} words (fingerprint {:016x}): its bags of words do not "
+                    "compare",
+                    m.vocabulary_words, m.vocabulary_fingerprint, e.vocabulary_words, e.vocabulary_fingerprint));
 }
 
 void writeKeyFrame(BinaryWriter& w, const KeyFrame& kf, const std::set<std::uint64_t>& ids,
@@ -211,7 +219,8 @@ KeyFramePtr readKeyFrame(BoundedReader& r, const SensorModel* sensor, const Coun
   KeyFrameData d;
   d.sensor = sensor;
   d.id = r.u64();
-  if (d.id >= next.keyframe) r.fail(fmt::format("keyframe id {} is not below the next keyframe id {}", d.id, next.keyframe));
+  if (d.id >= next.keyframe)
+    r.fail(fmt::format("keyframe id {} is not below the next keyframe id {}", d.id, next.keyframe));
   d.frame_id = r.u64();
   d.timestamp = r.f64();
   const std::uint8_t mode = r.u8();
@@ -304,8 +313,8 @@ KeyFramePtr readKeyFrame(BoundedReader& r, const SensorModel* sensor, const Coun
 }
 
 // The keyframe an observation names; its keypoint (or line) index must be in range.
-KeyFrame* observer(BoundedReader& r, const std::map<std::uint64_t, KeyFramePtr>& kfs, std::uint64_t id, std::size_t index,
-                   bool line) {
+KeyFrame* observer(BoundedReader& r, const std::map<std::uint64_t, KeyFramePtr>& kfs, std::uint64_t id,
+                   std::size_t index, bool line) {
   auto it = kfs.find(id);
   if (it == kfs.end()) r.fail(fmt::format("observed by keyframe {}, which is not in the file", id));
   KeyFrame* kf = it->second.get();
@@ -486,29 +495,36 @@ MapFileInfo loadMapFile(const fs::path& file, Map& map, const SensorModel* senso
   if (b.size() < sizeof kMagic || std::memcmp(b.data(), kMagic, sizeof kMagic) != 0)
     throw InputError(file, 0, "not an ilslam map file (expected the bytes \"ILSLAMMAP\" at its start)");
   if (b.size() < kSizeOffset)
-    throw InputError(file, 0, fmt::format("truncated map file: {} bytes, the header alone needs {}", b.size(),
-                                          kHeaderBytes + kChecksumBytes));
+    throw InputError(file, 0,
+                     fmt::format("truncated map file: {} bytes, the header alone needs {}", b.size(),
+                                 kHeaderBytes + kChecksumBytes));
   std::uint32_t version = 0;
   for (int k = 0; k < 4; ++k) version |= static_cast<std::uint32_t>(b[kVersionOffset + k]) << (8 * k);
   if (version != kMapFileVersion)
-    throw InputError(file, 0, fmt::format("map file format version {}, this build reads version {} (save the map "
-                                          "again with this build, or load it with the build that wrote it)",
-                                          version, kMapFileVersion));
+    throw InputError(file, 0,
+                     fmt::format("map file format version {}, this build reads version {} (save the map "
+                                 "again with this build, or load it with the build that wrote it)",
+                                 version, kMapFileVersion));
   if (b.size() < kHeaderBytes + kChecksumBytes)
-    throw InputError(file, 0, fmt::format("truncated map file: {} bytes, the header alone needs {}", b.size(),
-                                          kHeaderBytes + kChecksumBytes));
+    throw InputError(file, 0,
+                     fmt::format("truncated map file: {} bytes, the header alone needs {}", b.size(),
+                                 kHeaderBytes + kChecksumBytes));
   const std::uint64_t promised = storedU64(b, kSizeOffset);
   if (b.size() < promised)
-    throw InputError(file, 0, fmt::format("truncated map file: {} bytes, its header says {} (an interrupted copy?)",
-                                          b.size(), promised));
+    throw InputError(
+        file, 0,
+        fmt::format("truncated map file: {} bytes, its header says {} (an interrupted copy?)", b.size(), promised));
   if (b.size() > promised)
-    throw InputError(file, 0, fmt::format("{} unexpected bytes after the map file's {} (its header's size)",
-                                          b.size() - promised, promised));
+    throw InputError(
+        file, 0,
+        fmt::format("{} unexpected bytes after the map file's {} (its header's size)", b.size() - promised, promised));
   const std::size_t end = b.size() - kChecksumBytes;
   const std::uint64_t stored = storedU64(b, end), computed = fnv1a64(b.data(), end);
   if (stored != computed)
-    throw InputError(file, 0, fmt::format("checksum mismatch: the map file is corrupt (stored {:016x}, computed "
-                                          "{:016x})", stored, computed));
+    throw InputError(file, 0,
+                     fmt::format("checksum mismatch: the map file is corrupt (stored {:016x}, computed "
+                                 "{:016x})",
+                                 stored, computed));
   BoundedReader r(file, b, end);
   r.setKind("map file");
   r.skip(kSizeOffset + 8);
@@ -546,14 +562,16 @@ MapFileInfo loadMapFile(const fs::path& file, Map& map, const SensorModel* senso
   for (std::uint64_t k = 0; k < n_points; ++k) {
     r.setContext(fmt::format(" (map point record {} of {})", k + 1, n_points));
     points.push_back(readPoint(r, kfs, next));
-    if (!point_ids.insert(points.back()->id).second) r.fail(fmt::format("map point id {} appears twice", points.back()->id));
+    if (!point_ids.insert(points.back()->id).second)
+      r.fail(fmt::format("map point id {} appears twice", points.back()->id));
   }
   std::vector<MapLinePtr> lines;
   std::set<std::uint64_t> line_ids;
   for (std::uint64_t k = 0; k < n_lines; ++k) {
     r.setContext(fmt::format(" (map line record {} of {})", k + 1, n_lines));
     lines.push_back(readLine(r, kfs, next));
-    if (!line_ids.insert(lines.back()->id).second) r.fail(fmt::format("map line id {} appears twice", lines.back()->id));
+    if (!line_ids.insert(lines.back()->id).second)
+      r.fail(fmt::format("map line id {} appears twice", lines.back()->id));
   }
   r.setContext(" (keyframes' map point and line links)");
   {
@@ -565,12 +583,14 @@ MapFileInfo loadMapFile(const fs::path& file, Map& map, const SensorModel* senso
       KeyFrame* kf = kfs.at(id).get();
       for (auto [index, point] : l.points) {
         auto it = point_by_id.find(point);
-        if (it == point_by_id.end()) r.fail(fmt::format("keyframe {} links map point {}, which is not in the file", id, point));
+        if (it == point_by_id.end())
+          r.fail(fmt::format("keyframe {} links map point {}, which is not in the file", id, point));
         kf->addMapPoint(it->second, index);
       }
       for (auto [index, line] : l.lines) {
         auto it = line_by_id.find(line);
-        if (it == line_by_id.end()) r.fail(fmt::format("keyframe {} links map line {}, which is not in the file", id, line));
+        if (it == line_by_id.end())
+          r.fail(fmt::format("keyframe {} links map line {}, which is not in the file", id, line));
         kf->addMapLine(it->second, index);
       }
     }

@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "ilslam/types.hpp"
 #include "loop/bow_vector.hpp"
 #include "map/map.hpp"
-#include "ilslam/types.hpp"
 
 namespace ilslam {
 

@@ -231,8 +231,8 @@ void LocalMapper::cullRecentLines(const KeyFramePtr&) {
   std::size_t culled = 0;
   for (auto it = recent_lines_.begin(); it != recent_lines_.end();) {
     const auto& [l, created_at] = *it;
-    const bool rare = l->isBad() || l->foundRatio() < 0.25 ||
-                      (line_keyframes_ >= created_at + 3 && l->observationCount() < 2);
+    const bool rare =
+        l->isBad() || l->foundRatio() < 0.25 || (line_keyframes_ >= created_at + 3 && l->observationCount() < 2);
     if (rare) {
       if (!l->isBad()) l->setBad();
       map_.eraseMapLine(l);

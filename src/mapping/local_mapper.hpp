@@ -12,9 +12,9 @@
 #include <thread>
 
 #include "feature/line_extractor.hpp"
+#include "ilslam/types.hpp"
 #include "map/map.hpp"
 #include "optimize/line_residual.hpp"
-#include "ilslam/types.hpp"
 
 namespace ilslam {
 
@@ -48,7 +48,7 @@ class LocalMapper {
   // between calls of processQueued, so both return at once there. One pauser at a time.
   void pause();
   void resume();
-  void shutdown();       // finishes the queue and joins the thread
+  void shutdown();  // finishes the queue and joins the thread
   MappingStats stats() const;
 
   // Culling rule for points created recently: returns true when the point should be removed.

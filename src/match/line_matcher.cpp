@@ -116,8 +116,9 @@ std::vector<int> matchLinesInWindow(const std::vector<LineFeature>& a, const std
     const cv::Point2f am = 0.5f * (a[i].s + a[i].e);
     for (std::size_t j = 0; j < b.size(); ++j) {
       if (cv::norm(am - 0.5f * (b[j].s + b[j].e)) > window_px) continue;
-      const double d = lbd ? cv::norm(lbd_a->row(static_cast<int>(i)), lbd_b->row(static_cast<int>(j)), cv::NORM_HAMMING)
-                           : lineDescriptorDistance(a[i], b[j], ls);
+      const double d =
+          lbd ? cv::norm(lbd_a->row(static_cast<int>(i)), lbd_b->row(static_cast<int>(j)), cv::NORM_HAMMING)
+              : lineDescriptorDistance(a[i], b[j], ls);
       if (d < d1) d2 = d1, d1 = d, best = static_cast<int>(j);
       else if (d < d2) d2 = d;
     }

@@ -42,9 +42,8 @@ void keepConsistentRotations(std::vector<std::pair<std::size_t, float>>& matched
   }
   std::vector<int> order(kBins);
   for (int b = 0; b < kBins; ++b) order[b] = b;
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
-    return bins[a].size() != bins[b].size() ? bins[a].size() > bins[b].size() : a < b;
-  });
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return bins[a].size() != bins[b].size() ? bins[a].size() > bins[b].size() : a < b; });
   const std::size_t top = bins[order[0]].size();
   for (int k = 0; k < kBins; ++k) {
     // The 2nd and 3rd bins count only when they hold at least a tenth of the first.

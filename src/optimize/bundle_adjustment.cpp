@@ -99,11 +99,16 @@ BundleResult runBundleAdjustment(const BundleProblem& bp, Map& map, const std::a
       auto it = poses.find(kf);
       if (it == poses.end() || kf->isBad()) continue;
       const cv::KeyPoint& kp = kf->keys[idx];
-      Obs o{i, kf, idx, kf->u_right[idx] >= 0 ? 3 : 2, Eigen::Vector3d(kp.pt.x, kp.pt.y, kf->u_right[idx]),
-            s.inv_sigma2[kp.octave], nullptr};
+      Obs o{i,
+            kf,
+            idx,
+            kf->u_right[idx] >= 0 ? 3 : 2,
+            Eigen::Vector3d(kp.pt.x, kp.pt.y, kf->u_right[idx]),
+            s.inv_sigma2[kp.octave],
+            nullptr};
       const double inv_sigma = std::sqrt(o.inv_sigma2);
       ceres::CostFunction* cost = o.dims == 3 ? ReprojectionResidual<3>::create(o.uvr, inv_sigma, k)
-                                             : ReprojectionResidual<2>::create(o.uvr, inv_sigma, k);
+                                              : ReprojectionResidual<2>::create(o.uvr, inv_sigma, k);
       o.id = problem.AddResidualBlock(cost, new ceres::HuberLoss(std::sqrt(chi2Gate(o.dims))), it->second.data(),
                                       points[i].data());
       obs.push_back(o);
@@ -130,7 +135,8 @@ BundleResult runBundleAdjustment(const BundleProblem& bp, Map& map, const std::a
       auto it = poses.find(kf);
       if (it == poses.end() || kf->isBad() || idx >= kf->lines.size()) continue;
       const LineFeature& l = kf->lines[idx];
-      LineObs o{i, kf, idx, LineObservation::fromEndpoints(Eigen::Vector2d(l.s.x, l.s.y), Eigen::Vector2d(l.e.x, l.e.y))};
+      LineObs o{i, kf, idx,
+                LineObservation::fromEndpoints(Eigen::Vector2d(l.s.x, l.s.y), Eigen::Vector2d(l.e.x, l.e.y))};
       ceres::CostFunction* cost = lo.kind == LineResidualKind::Endpoints
                                       ? BundleLineResidual<4>::create(o.o, line_inv_sigma, k)
                                       : BundleLineResidual<2>::create(o.o, line_inv_sigma, k);
@@ -193,7 +199,8 @@ BundleResult runBundleAdjustment(const BundleProblem& bp, Map& map, const std::a
       output->positions[bp.points[i].get()] = Eigen::Vector3d(points[i][0], points[i][1], points[i][2]);
     for (std::size_t i = 0; i < bp.lines.size(); ++i) {
       const auto& p = line_params[i];
-      output->line_endpoints[bp.lines[i].get()] = {Eigen::Vector3d(p[0], p[1], p[2]), Eigen::Vector3d(p[3], p[4], p[5])};
+      output->line_endpoints[bp.lines[i].get()] = {Eigen::Vector3d(p[0], p[1], p[2]),
+                                                   Eigen::Vector3d(p[3], p[4], p[5])};
     }
     return result;
   }

@@ -27,7 +27,8 @@ BundleProblem buildLocalWindow(KeyFrame* kf, std::size_t max_keyframes = 20, boo
                                const LineOptimisation& line_optimisation = {});
 // Every active keyframe free (but the first, the map's anchor) and every map point; no lines (the paper), unless
 // `with_lines`: the baseline that measures what leaving them out saves (LoopSettings::global_ba_lines).
-BundleProblem buildGlobalProblem(const Map& map, bool with_lines = false, const LineOptimisation& line_optimisation = {});
+BundleProblem buildGlobalProblem(const Map& map, bool with_lines = false,
+                                 const LineOptimisation& line_optimisation = {});
 
 struct BundleResult {
   bool aborted = false;

@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "optimize/reprojection_residual.hpp"
 #include "ilslam/settings.hpp"
+#include "optimize/reprojection_residual.hpp"
 
 namespace ilslam {
 
@@ -53,7 +53,8 @@ struct PoseOnlyLineResidual {
   }
   static ceres::CostFunction* create(const Eigen::Vector3d& Ps, const Eigen::Vector3d& Pe, const LineObservation& o,
                                      double inv_sigma, const Intrinsics& k) {
-    return new ceres::AutoDiffCostFunction<PoseOnlyLineResidual, Dims, 6>(new PoseOnlyLineResidual(Ps, Pe, o, inv_sigma, k));
+    return new ceres::AutoDiffCostFunction<PoseOnlyLineResidual, Dims, 6>(
+        new PoseOnlyLineResidual(Ps, Pe, o, inv_sigma, k));
   }
   Eigen::Vector3d Ps, Pe;
   LineObservation o;
@@ -64,7 +65,8 @@ struct PoseOnlyLineResidual {
 // Endpoints as parameters (bundle adjustment).
 template <int Dims>
 struct BundleLineResidual {
-  BundleLineResidual(const LineObservation& o, double inv_sigma, const Intrinsics& k) : o(o), inv_sigma(inv_sigma), k(k) {}
+  BundleLineResidual(const LineObservation& o, double inv_sigma, const Intrinsics& k)
+      : o(o), inv_sigma(inv_sigma), k(k) {}
   template <typename T>
   bool operator()(const T* pose, const T* endpoints, T* r) const {
     T ua[3], ub[3];
@@ -82,7 +84,7 @@ struct BundleLineResidual {
 };
 
 // Whitened squared error (for outlier classification); 1e9 when an endpoint is behind the camera.
-double lineChi2(LineResidualKind kind, const Eigen::Isometry3d& T_cw, const Eigen::Vector3d& Ps, const Eigen::Vector3d& Pe,
-                const LineObservation& o, double inv_sigma, const Intrinsics& k);
+double lineChi2(LineResidualKind kind, const Eigen::Isometry3d& T_cw, const Eigen::Vector3d& Ps,
+                const Eigen::Vector3d& Pe, const LineObservation& o, double inv_sigma, const Intrinsics& k);
 
 }  // namespace ilslam

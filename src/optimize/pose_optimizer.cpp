@@ -56,16 +56,16 @@ int optimizePose(Frame& f, const LineOptimisation& lo) {
       const double inv_sigma = std::sqrt(o.inv_sigma2);
       ceres::LossFunction* loss = round < 2 ? new ceres::HuberLoss(std::sqrt(chi2Gate(o.dims))) : nullptr;
       ceres::CostFunction* cost = o.dims == 3 ? PoseOnlyResidual<3>::create(o.point, o.uvr, inv_sigma, k)
-                                             : PoseOnlyResidual<2>::create(o.point, o.uvr, inv_sigma, k);
+                                              : PoseOnlyResidual<2>::create(o.point, o.uvr, inv_sigma, k);
       problem.AddResidualBlock(cost, loss, pose);
       ++used;
     }
     for (const auto& l : lines) {
       if (f.line_outlier[l.index]) continue;
       ceres::LossFunction* loss = round < 2 ? new ceres::HuberLoss(std::sqrt(line_gate)) : nullptr;
-      ceres::CostFunction* cost =
-          lo.kind == LineResidualKind::Endpoints ? PoseOnlyLineResidual<4>::create(l.Ps, l.Pe, l.o, line_inv_sigma, k)
-                                                 : PoseOnlyLineResidual<2>::create(l.Ps, l.Pe, l.o, line_inv_sigma, k);
+      ceres::CostFunction* cost = lo.kind == LineResidualKind::Endpoints
+                                      ? PoseOnlyLineResidual<4>::create(l.Ps, l.Pe, l.o, line_inv_sigma, k)
+                                      : PoseOnlyLineResidual<2>::create(l.Ps, l.Pe, l.o, line_inv_sigma, k);
       problem.AddResidualBlock(cost, loss, pose);
       ++used;
     }

@@ -52,8 +52,8 @@ LineObservation LineObservation::fromEndpoints(const Eigen::Vector2d& s, const E
   return o;
 }
 
-double lineChi2(LineResidualKind kind, const Eigen::Isometry3d& T_cw, const Eigen::Vector3d& Ps, const Eigen::Vector3d& Pe,
-                const LineObservation& o, double inv_sigma, const Intrinsics& k) {
+double lineChi2(LineResidualKind kind, const Eigen::Isometry3d& T_cw, const Eigen::Vector3d& Ps,
+                const Eigen::Vector3d& Pe, const LineObservation& o, double inv_sigma, const Intrinsics& k) {
   const Eigen::Vector3d a = T_cw * Ps, b = T_cw * Pe;
   if (a.z() <= 0 || b.z() <= 0) return 1e9;
   const double ua[2] = {k.fx * a.x() / a.z() + k.cx, k.fy * a.y() / a.z() + k.cy};

@@ -15,18 +15,18 @@ namespace {
 void paperMethod(SystemSettings& s) {
   DynamicSettings& d = s.dynamic;
   d.enabled = true;
-  d.use_masks = false;           // boxes, not instance masks
+  d.use_masks = false;  // boxes, not instance masks
   d.box_margin_px = 0;
-  d.box_depth_margin_m = 0;      // whole boxes: no refinement by depth
-  d.hold_frames = 0;             // no detections held over missed frames
-  d.reextract_below = 0;         // no second extraction outside the boxes
+  d.box_depth_margin_m = 0;  // whole boxes: no refinement by depth
+  d.hold_frames = 0;         // no detections held over missed frames
+  d.reextract_below = 0;     // no second extraction outside the boxes
   d.epipolar = true;
   d.epipolar_threshold_px = 1.0;
-  d.epipolar_noise_factor = 0;   // a fixed threshold
-  d.min_motion_px = 0;           // F in every frame, however small the motion ...
-  d.homography_ratio = 0;        // ... and never a homography in its place
-  d.max_removed_share = 1.0;     // the check's result is always taken
-  d.reprojection = false;        // no RGB-D reprojection check
+  d.epipolar_noise_factor = 0;     // a fixed threshold
+  d.min_motion_px = 0;             // F in every frame, however small the motion ...
+  d.homography_ratio = 0;          // ... and never a homography in its place
+  d.max_removed_share = 1.0;       // the check's result is always taken
+  d.reprojection = false;          // no RGB-D reprojection check
   d.moving_region_min_points = 0;  // no moving regions found by the checks
   d.moving_region_epipolar = false;
   s.detector.asynchronous = false;

@@ -8,8 +8,8 @@
 
 namespace ilslam {
 
-// "default" (ilslam's own choices: the settings as given, unchanged) and "paper" (IL-SLAM exactly as the paper writes it;
-// docs/paper-method.md lists each difference and why the default differs).
+// "default" (ilslam's own choices: the settings as given, unchanged) and "paper" (IL-SLAM exactly as the paper writes
+// it; docs/paper-method.md lists each difference and why the default differs).
 const std::vector<std::string>& methodPresetNames();
 // Sets the preset's settings on `s` (camera, vocabulary and output switches untouched). Throws
 // std::invalid_argument naming the known presets for any other name.

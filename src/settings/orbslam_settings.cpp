@@ -54,12 +54,12 @@ const std::vector<OrbSlamKey>& orbSlamKeys() {
                    if (fps < 0 || fps > 1000) throw ValueError("expected a number in [0, 1000], got " + describe(n));
                    s.tracking.max_frames_between_keyframes = fps > 0 ? std::max(1, int(std::lround(fps))) : 30;
                  }});
-    k.push_back({"Camera.bf", "rgbd.virtual_baseline_m", "bf / fx",
-                 [](const YAML::Node& n, SystemSettings&, Derived& d) {
-                   d.bf = parseReal(n, "a finite number in (0, 1e6]");
-                   if (!(*d.bf > 0 && *d.bf <= 1e6)) throw ValueError("expected a number in (0, 1e6], got " + describe(n));
-                   d.bf_mark = n.Mark();
-                 }});
+    k.push_back(
+        {"Camera.bf", "rgbd.virtual_baseline_m", "bf / fx", [](const YAML::Node& n, SystemSettings&, Derived& d) {
+           d.bf = parseReal(n, "a finite number in (0, 1e6]");
+           if (!(*d.bf > 0 && *d.bf <= 1e6)) throw ValueError("expected a number in (0, 1e6], got " + describe(n));
+           d.bf_mark = n.Mark();
+         }});
     k.push_back({"Stereo.b", "rgbd.virtual_baseline_m", "b (ORB-SLAM3 >= 1.0)",
                  [](const YAML::Node& n, SystemSettings&, Derived& d) {
                    d.stereo_b = parseReal(n, "a finite number in (0, 10]");
@@ -78,8 +78,10 @@ const std::vector<OrbSlamKey>& orbSlamKeys() {
     k.push_back({"Camera.type", "-", "must be PinHole (the only model ilslam has)",
                  [](const YAML::Node& n, SystemSettings&, Derived&) {
                    if (!n.IsScalar() || n.Scalar() != "PinHole")
-                     throw ValueError("expected 'PinHole' (ilslam models pinhole cameras with radial-tangential "
-                                      "distortion), got " + describe(n));
+                     throw ValueError(
+                         "expected 'PinHole' (ilslam models pinhole cameras with radial-tangential "
+                         "distortion), got " +
+                         describe(n));
                  }});
     k.push_back({"File.version", "-", "accepted, no effect", [](const YAML::Node&, SystemSettings&, Derived&) {}});
     return k;
@@ -134,8 +136,9 @@ bool applyOrbSlamKeys(const YAML::Node& root, const std::vector<std::string>& ke
   if (derived.th_depth) {
     const double d = *derived.th_depth * s.virtual_baseline_m;
     if (!(d > 0 && d <= 1000))
-      throw InputError(file, lineOf(derived.th_depth_mark),
-                       fmt::format("ThDepth: gives rgbd.depth_threshold_m = ThDepth x bf / fx = {} m, expected (0, 1000]", d));
+      throw InputError(
+          file, lineOf(derived.th_depth_mark),
+          fmt::format("ThDepth: gives rgbd.depth_threshold_m = ThDepth x bf / fx = {} m, expected (0, 1000]", d));
     s.depth_threshold_m = d;
   }
   if (s.camera.rgb_order)  // ORB-SLAM's TUM files say 1 for PNGs that OpenCV decodes to BGR: worth a word
@@ -145,7 +148,8 @@ bool applyOrbSlamKeys(const YAML::Node& root, const std::vector<std::string>& ke
   if (!ignored.empty()) {
     std::string list;
     for (const auto& k : ignored) list += (list.empty() ? "" : ", ") + k;
-    warnings.add(file, 0, fmt::format("ignored {} ORB-SLAM setting(s) that ilslam has no use for: {}", ignored.size(), list));
+    warnings.add(file, 0,
+                 fmt::format("ignored {} ORB-SLAM setting(s) that ilslam has no use for: {}", ignored.size(), list));
   }
   auto given = [&](const char* c) {
     return std::find(keys.begin(), keys.end(), std::string("Camera.") + c) != keys.end() ||

@@ -47,9 +47,9 @@ std::string describe(const YAML::Node& n);
 long long parseInteger(const YAML::Node& n, long long lo, long long hi);  // throws ValueError naming [lo, hi]
 // A finite number; the error says "expected <expected>, got ...".
 double parseReal(const YAML::Node& n, const std::string& expected);
-bool parseBool(const YAML::Node& n);                                       // true/false/yes/no/on/off
-std::string parseText(const YAML::Node& n);                                // a scalar (null: empty)
-std::set<std::string> parseClassList(const YAML::Node& n);                 // a list of COCO class names
+bool parseBool(const YAML::Node& n);                        // true/false/yes/no/on/off
+std::string parseText(const YAML::Node& n);                 // a scalar (null: empty)
+std::set<std::string> parseClassList(const YAML::Node& n);  // a list of COCO class names
 // Shortest text that reads back to the same double ("0.1", "1e-05").
 std::string realText(double v);
 std::string realText(float v);  // shortest as a float: 0.45f is "0.45", not 0.449999988
@@ -66,7 +66,8 @@ inline RealRange aboveZero(double hi) { return {0, hi, true, false}; }  // (0, h
 
 // Field access: ILSLAM_FIELD(orb.features) gives the member's name and an accessor usable on const and non-const
 // SystemSettings, so the name in the table cannot drift from the field it sets.
-#define ILSLAM_FIELD(path) #path, [](auto& s) -> auto& { return s.path; }
+#define ILSLAM_FIELD(path) \
+#path, [](auto& s) -> auto& { return s.path; }
 
 template <class Access>
 using FieldType = std::remove_cvref_t<decltype(std::declval<Access>()(std::declval<SystemSettings&>()))>;
@@ -107,8 +108,8 @@ Setting integer(std::string section, std::string key, std::string member, Access
 
 // A finite real within the range (float fields are checked as doubles, then stored).
 template <class Access>
-Setting real(std::string section, std::string key, std::string member, Access access, RealRange range,
-             std::string unit, std::string description) {
+Setting real(std::string section, std::string key, std::string member, Access access, RealRange range, std::string unit,
+             std::string description) {
   using T = FieldType<Access>;
   static_assert(std::is_floating_point_v<T>);
   Setting s;
@@ -164,13 +165,12 @@ Setting text(std::string section, std::string key, std::string member, Access ac
 
 // One of a few words; `parse` maps a word to the value, `print` back (both total over `words`).
 template <class Access, class Parse, class Print>
-Setting choice(std::string section, std::string key, std::string member, Access access,
-               std::vector<std::string> words, Parse parse, Print print, std::string description) {
+Setting choice(std::string section, std::string key, std::string member, Access access, std::vector<std::string> words,
+               Parse parse, Print print, std::string description) {
   std::string list;
   for (const auto& w : words) list += (list.empty() ? "" : ", ") + w;
   Setting s;
-  s.info = makeInfo(std::move(section), std::move(key), std::move(member), "one of", list, "",
-                    std::move(description));
+  s.info = makeInfo(std::move(section), std::move(key), std::move(member), "one of", list, "", std::move(description));
   s.read = [=](const YAML::Node& n, SystemSettings& st) {
     const std::string w = n.IsScalar() ? n.Scalar() : std::string();
     for (const auto& allowed : words)

@@ -67,7 +67,8 @@ void readSetting(const Setting& setting, const YAML::Node& value, const std::fil
 void readSection(const std::string& section, const YAML::Node& map, const std::filesystem::path& file,
                  SystemSettings& s) {
   if (map.IsNull()) return;  // `orb:` with nothing under it
-  if (!map.IsMap()) throw InputError(file, lineOf(map), section + ": expected a map of settings, got " + settings::describe(map));
+  if (!map.IsMap())
+    throw InputError(file, lineOf(map), section + ": expected a map of settings, got " + settings::describe(map));
   std::vector<std::string> keys;
   for (const auto& t : table())
     if (t.info.section == section) keys.push_back(t.info.key);
@@ -104,7 +105,7 @@ SystemSettings loadSystemSettings(const std::filesystem::path& file, Warnings* w
   s.camera = PinholeCamera{};  // not the fr3 preset: a file names its own camera
   s.camera.name = file.stem().string();
   std::vector<std::string> orb_slam_keys, unknown;
-  int first_unknown_line = 0;  // of the key itself: its value may start on the next line
+  int first_unknown_line = 0;          // of the key itself: its value may start on the next line
   std::vector<std::string> top_level;  // what may stand at the top level of our layout
   for (const auto& name : sections()) top_level.push_back(name);
   for (const auto& t : table())
@@ -188,8 +189,7 @@ std::string settingsMarkdownTable() {
 
 std::string fixedFieldsMarkdownTable() {
   std::string md = "| field of SystemSettings | reason |\n|---|---|\n";
-  for (const auto& f : fieldsNotUserSettable())
-    md += fmt::format("| `{}` | {} |\n", f.member, markdownCell(f.reason));
+  for (const auto& f : fieldsNotUserSettable()) md += fmt::format("| `{}` | {} |\n", f.member, markdownCell(f.reason));
   return md;
 }
 

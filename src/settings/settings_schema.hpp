@@ -17,15 +17,15 @@ namespace ilslam {
 
 // The public face of one declared setting (the YAML reading and writing stay inside settings/).
 struct SettingInfo {
-  std::string section;      // YAML map at the top level ("orb"); empty: a key at the top level itself
-  std::string key;          // key inside that map ("features")
-  std::string member;       // the SystemSettings field it sets, as written in C++ ("orb.features")
-  std::string type;         // integer, real, bool, text, path, one of, list of COCO class names
-  std::string range;        // valid values, as the error messages state them ("[1, 20]", "never, always, aware")
-  std::string unit;         // px, m, frames, ... (empty: none)
-  std::string description;  // one line
-  bool required = false;    // must be in the file (camera intrinsics of our layout)
-  std::string default_text; // shown in the docs instead of the default value, when the default is not a constant
+  std::string section;       // YAML map at the top level ("orb"); empty: a key at the top level itself
+  std::string key;           // key inside that map ("features")
+  std::string member;        // the SystemSettings field it sets, as written in C++ ("orb.features")
+  std::string type;          // integer, real, bool, text, path, one of, list of COCO class names
+  std::string range;         // valid values, as the error messages state them ("[1, 20]", "never, always, aware")
+  std::string unit;          // px, m, frames, ... (empty: none)
+  std::string description;   // one line
+  bool required = false;     // must be in the file (camera intrinsics of our layout)
+  std::string default_text;  // shown in the docs instead of the default value, when the default is not a constant
   // The value in `s` as the settings file writes it (docs' default column, tests).
   std::function<std::string(const SystemSettings& s)> show;
   // Sets a valid value different from the default: lets tests cover every declared setting without listing them.

@@ -28,10 +28,8 @@ WalkPath::WalkPath(const StageArea& a, double duration, double start_time, bool 
   double t = start_time;
   while (t < start_time + duration + 1.0) {
     double target_x;
-    if (rng.uniform() < 0.25)
-      target_x = rng.uniform(a.x_min * 0.4, a.x_max * 0.4);  // stop midway, then turn
-    else
-      target_x = go_right ? a.x_max + rng.uniform(0.0, margin) : a.x_min - rng.uniform(0.0, margin);
+    if (rng.uniform() < 0.25) target_x = rng.uniform(a.x_min * 0.4, a.x_max * 0.4);  // stop midway, then turn
+    else target_x = go_right ? a.x_max + rng.uniform(0.0, margin) : a.x_min - rng.uniform(0.0, margin);
     const double close = rng.uniform() < 0.3 ? a.y_min : rng.uniform(a.y_min, a.y_max);
     const Eigen::Vector2d q(target_x, close);
     const double speed = rng.uniform(0.6, 1.4);
@@ -118,7 +116,8 @@ BodyTextures makeBodyTextures(std::uint64_t seed) {
   cv::Mat shirt_img = fabric(256, seed + 1, shirt);
   if (rng.uniform() < 0.5)  // stripes
     for (int y = 0; y < 256; y += 32) cv::rectangle(shirt_img, {0, y}, {256, y + 10}, cv::Scalar(230, 230, 230), -1);
-  return {tex(shirt_img, 0.3, 0.3), tex(fabric(256, seed + 2, trousers), 0.25, 0.25),
+  return {tex(shirt_img, 0.3, 0.3),
+          tex(fabric(256, seed + 2, trousers), 0.25, 0.25),
           tex(fractalNoise(64, seed + 3, skin * 0.85f, skin, 4, 2, 0.5), 0.2, 0.2),
           tex(face(128, seed + 4, skin), 0.2, 0.25, false),
           tex(fractalNoise(64, seed + 5, {0.05f, 0.07f, 0.1f}, {0.15f, 0.18f, 0.22f}, 8, 2, 0.5), 0.2, 0.2),
@@ -134,8 +133,13 @@ struct BodyPose {
 class ArticulatedPerson : public Actor {
  public:
   ArticulatedPerson(int id, std::uint64_t seed, std::shared_ptr<WalkPath> path, const V3* seat)
-      : Actor(id), tex_(makeBodyTextures(seed)), path_(std::move(path)), seat_(seat ? *seat : V3::Zero()),
-        seated_(seat != nullptr), phase_(uniform01(mix64(seed)) * 6.28), scale_(0.93 + 0.14 * uniform01(mix64(seed + 1))) {}
+      : Actor(id),
+        tex_(makeBodyTextures(seed)),
+        path_(std::move(path)),
+        seat_(seat ? *seat : V3::Zero()),
+        seated_(seat != nullptr),
+        phase_(uniform01(mix64(seed)) * 6.28),
+        scale_(0.93 + 0.14 * uniform01(mix64(seed + 1))) {}
 
   void emit(double t, const V3&, std::vector<Quad>& out) const override {
     BodyPose p;
@@ -309,8 +313,8 @@ std::vector<std::unique_ptr<Actor>> makeActors(const Scene& scene, const ActorOp
     const bool billboard = !cutouts.empty() && (o.kind == "billboard" || (o.kind == "mixed" && k % 2 == 1));
     if (!cutouts.empty() && o.kind == "photo") {
       // Each walker a different photo (and, with variety, a different variant of it).
-      const std::size_t pick = (k + static_cast<std::size_t>(uniform01(hash3(seed, 0x9C07, 0)) * cutouts.size())) %
-                               cutouts.size();
+      const std::size_t pick =
+          (k + static_cast<std::size_t>(uniform01(hash3(seed, 0x9C07, 0)) * cutouts.size())) % cutouts.size();
       actors.push_back(makePhotoPerson(id, cutouts[pick], path, s, o.photo));
       ++billboards;
     } else if (billboard) {

@@ -18,17 +18,17 @@ struct WalkStyle;
 class WalkPath {
  public:
   struct Leg {
-    double t0, t1;              // time interval of the leg
-    Eigen::Vector2d from, to;   // floor positions; from == to for a pause
+    double t0, t1;             // time interval of the leg
+    Eigen::Vector2d from, to;  // floor positions; from == to for a pause
   };
   WalkPath(const StageArea& area, double duration, double start_time, bool start_left, std::uint64_t seed);
   // Walks as people walk in the TUM recordings (walk_styles.cpp): 1.0-1.5 m/s, stops, turns, some walkers
   // coming up to 0.55-0.9 m in front of the camera and standing there (they then fill 60-70 % of the image).
-  static WalkPath realistic(const StageArea& area, const WalkStyle& style, double duration,
-                            double start_time, int walker, std::uint64_t seed);
+  static WalkPath realistic(const StageArea& area, const WalkStyle& style, double duration, double start_time,
+                            int walker, std::uint64_t seed);
   Eigen::Vector2d position(double t) const;
-  double heading(double t) const;       // yaw of the walking direction (rad, 0 = +x)
-  double distance(double t) const;      // metres walked since the start (drives the gait)
+  double heading(double t) const;   // yaw of the walking direction (rad, 0 = +x)
+  double distance(double t) const;  // metres walked since the start (drives the gait)
   bool moving(double t) const;
   const std::vector<Leg>& legs() const { return legs_; }
 
@@ -62,24 +62,24 @@ struct PersonCutout {
 
 // How walkers move (the realistic style of the harder presets; the classic style is WalkPath's constructor).
 struct WalkStyle {
-  bool realistic = false;          // false: the classic walks (0.6-1.4 m/s)
+  bool realistic = false;                   // false: the classic walks (0.6-1.4 m/s)
   double speed_min = 1.0, speed_max = 1.5;  // m/s
-  bool start_in_view = false;      // walkers are in front of the camera in the first frame
-  double close_prob = 0.0;         // probability that a crossing is replaced by a visit close to the camera
-  double first_close_s = -1;       // >= 0: walker 1 starts a close visit at once (for short sequences)
+  bool start_in_view = false;               // walkers are in front of the camera in the first frame
+  double close_prob = 0.0;                  // probability that a crossing is replaced by a visit close to the camera
+  double first_close_s = -1;                // >= 0: walker 1 starts a close visit at once (for short sequences)
   double close_min_m = 0.55, close_max_m = 0.85;  // distance of a close visit from the camera (floor plane)
   double close_stand_min_s = 1.2, close_stand_max_s = 2.5;
-  Eigen::Vector2d camera_xy{0, -0.3};   // the camera's start position on the floor plane
-  Eigen::Vector2d camera_dir{0, 1};     // and its viewing direction there (unit)
+  Eigen::Vector2d camera_xy{0, -0.3};  // the camera's start position on the floor plane
+  Eigen::Vector2d camera_dir{0, 1};    // and its viewing direction there (unit)
 };
 
 // Photo people of the harder presets: more cut-outs and variants, bodies with depth, turning with the walk.
 struct PhotoPeopleStyle {
-  bool variety = false;     // horizontal flips, colour / brightness shifts of the clothes, height 1.55-1.9 m
-  bool body = false;        // curved body of vertical slabs, swinging legs, turning with the walking direction
-  int slabs = 5;            // vertical slabs across the body
-  double bulge_m = 0.12;    // the middle slab is this much nearer than the edges
-  double max_turn_deg = 65; // the body turns with the walk, but at most this far from facing the camera
+  bool variety = false;      // horizontal flips, colour / brightness shifts of the clothes, height 1.55-1.9 m
+  bool body = false;         // curved body of vertical slabs, swinging legs, turning with the walking direction
+  int slabs = 5;             // vertical slabs across the body
+  double bulge_m = 0.12;     // the middle slab is this much nearer than the edges
+  double max_turn_deg = 65;  // the body turns with the walk, but at most this far from facing the camera
 };
 
 struct ActorOptions {

@@ -105,9 +105,9 @@ class PresetMotion : public CameraMotion {
       const double el = (20 * M_PI / 180) * (1 - std::cos(2 * M_PI * t / 10.0));
       const Eigen::Vector3d back = -forward;
       const Eigen::Vector3d side = back.cross(Eigen::Vector3d::UnitZ()).normalized();
-      const Eigen::Vector3d dir = (std::cos(el) * (std::cos(az) * back + std::sin(az) * side) +
-                                   std::sin(el) * Eigen::Vector3d::UnitZ())
-                                      .normalized();
+      const Eigen::Vector3d dir =
+          (std::cos(el) * (std::cos(az) * back + std::sin(az) * side) + std::sin(el) * Eigen::Vector3d::UnitZ())
+              .normalized();
       T = lookAt(centre + 0.5 * dir, look_at_);
     } else if (preset_ == "turn") {
       T = turnPose(t);
@@ -118,10 +118,11 @@ class PresetMotion : public CameraMotion {
     }
     const double deg = M_PI / 180;
     const Eigen::Vector3d dt(shakes_[0](t), shakes_[1](t), shakes_[2](t));
-    const Eigen::Matrix3d dR = (Eigen::AngleAxisd(jitter_.rotation_deg * deg * shakes_[3](t), Eigen::Vector3d::UnitX()) *
-                                Eigen::AngleAxisd(jitter_.rotation_deg * deg * shakes_[4](t), Eigen::Vector3d::UnitY()) *
-                                Eigen::AngleAxisd(jitter_.rotation_deg * deg * shakes_[5](t), Eigen::Vector3d::UnitZ()))
-                                   .toRotationMatrix();
+    const Eigen::Matrix3d dR =
+        (Eigen::AngleAxisd(jitter_.rotation_deg * deg * shakes_[3](t), Eigen::Vector3d::UnitX()) *
+         Eigen::AngleAxisd(jitter_.rotation_deg * deg * shakes_[4](t), Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(jitter_.rotation_deg * deg * shakes_[5](t), Eigen::Vector3d::UnitZ()))
+            .toRotationMatrix();
     T.translation() += jitter_.translation_m * dt;
     T.linear() = T.linear() * dR;
     return T;
@@ -145,8 +146,9 @@ class PresetMotion : public CameraMotion {
   }
 
   // A walk around the room that returns to its start: on a circle of 0.5 m radius, always facing outwards and 30 deg
-  // down (each wall 1.7-2.5 m away in the office), one full turn clockwise every 20 s at a steady 18 deg/s, bobbing +-5 cm; at
-  // t = 20 s the camera is back at the start pose, and a longer sequence goes round again (revisiting the start).
+  // down (each wall 1.7-2.5 m away in the office), one full turn clockwise every 20 s at a steady 18 deg/s, bobbing +-5
+  // cm; at t = 20 s the camera is back at the start pose, and a longer sequence goes round again (revisiting the
+  // start).
   Eigen::Isometry3d loopPose(double t) const {
     const double period = 20.0, radius = 0.5;
     const double yaw = 2 * M_PI * t / period;

@@ -23,8 +23,9 @@ class CameraMotion {
   virtual Eigen::Isometry3d pose(double t) const = 0;
 };
 
-// preset: xyz | rpy | halfsphere | static | turn | loop (around the room and back to the start every 20 s). `start` is the camera position, `look_at` what it faces; the world's z
-// axis is up. Throws std::invalid_argument for another name.
+// preset: xyz | rpy | halfsphere | static | turn | loop (around the room and back to the start every 20 s). `start` is
+// the camera position, `look_at` what it faces; the world's z axis is up. Throws std::invalid_argument for another
+// name.
 std::unique_ptr<CameraMotion> makeCameraMotion(const std::string& preset, const Eigen::Vector3d& start,
                                                const Eigen::Vector3d& look_at, const JitterOptions& jitter,
                                                std::uint64_t seed);

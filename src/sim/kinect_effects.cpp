@@ -32,8 +32,7 @@ cv::Mat fattenDepthEdges(const cv::Mat& depth, const DepthSensorOptions& o, std:
       }
       if (nearest >= z * (1.0 - o.edge_jump)) continue;
       const double u = uniform01(hash3(seed, 0xFA77, y * W + x));
-      if (u < o.fattening_prob)
-        out.at<float>(y, x) = nearest;
+      if (u < o.fattening_prob) out.at<float>(y, x) = nearest;
       else if (u < o.fattening_prob + o.flying_prob)  // a flying pixel between the two surfaces
         out.at<float>(y, x) = static_cast<float>(nearest + (z - nearest) * uniform01(hash3(seed, 0xF1E, y * W + x)));
     }

@@ -34,8 +34,8 @@ namespace {
 struct Piece {
   TexturePtr texture;
   double u0, u1, v0, v1;
-  int leg = 0;         // -1 / +1: a leg (swings with the gait); 0: the upper body
-  double bulge = 0;    // m nearer to the viewer than the body's edges
+  int leg = 0;       // -1 / +1: a leg (swings with the gait); 0: the upper body
+  double bulge = 0;  // m nearer to the viewer than the body's edges
 };
 
 class PhotoPerson : public Actor {
@@ -108,7 +108,8 @@ class PhotoPerson : public Actor {
       a = a > 0 ? a - M_PI : a + M_PI;
     }
     a = std::clamp(a, -max_turn, max_turn);
-    return Eigen::Vector2d(std::cos(a) * ref.x() - std::sin(a) * ref.y(), std::sin(a) * ref.x() + std::cos(a) * ref.y());
+    return Eigen::Vector2d(std::cos(a) * ref.x() - std::sin(a) * ref.y(),
+                           std::sin(a) * ref.x() + std::cos(a) * ref.y());
   }
 
   void cutPieces(const cv::Mat& img, const cv::Mat& alpha) {
@@ -116,12 +117,12 @@ class PhotoPerson : public Actor {
     const double hip = style_.body ? 0.47 : 0.0;  // legs: the lower 47 % of a standing person
     auto add = [&](double u0, double u1, double v0, double v1, int leg) {
       const int c0 = static_cast<int>(std::round(u0 * img.cols)), c1 = static_cast<int>(std::round(u1 * img.cols));
-      const int r0 = static_cast<int>(std::round((1 - v1) * img.rows)), r1 = static_cast<int>(std::round((1 - v0) * img.rows));
+      const int r0 = static_cast<int>(std::round((1 - v1) * img.rows)),
+                r1 = static_cast<int>(std::round((1 - v0) * img.rows));
       if (c1 - c0 < 1 || r1 - r0 < 1) return;
       const cv::Rect roi(c0, r0, c1 - c0, r1 - r0);
       if (cv::countNonZero(alpha(roi) >= 128) == 0) return;  // nothing of the person here
-      auto t = std::make_shared<Texture>(img(roi).clone(), (u1 - u0) * width_, (v1 - v0) * height_,
-                                         alpha(roi).clone());
+      auto t = std::make_shared<Texture>(img(roi).clone(), (u1 - u0) * width_, (v1 - v0) * height_, alpha(roi).clone());
       t->tiled = false;
       const double centre = 0.5 * (u0 + u1) - 0.5;  // -0.5 .. 0.5 across the body
       const double bulge = style_.body ? style_.bulge_m * (1.0 - 4.0 * centre * centre) : 0.0;

@@ -1,10 +1,10 @@
 #include "sim/photo_textures.hpp"
 
 #include <algorithm>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <map>
 #include <mutex>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
 #include "sim/random.hpp"
@@ -17,10 +17,10 @@ namespace {
 // opencv-doc's samples/data also holds logos, calibration charts, text and synthetic images: only these are
 // photographs of scenes and objects (Apache-2.0 / BSD-3-Clause, as the rest of OpenCV).
 const std::set<std::string> kOpenCvPhotos = {
-    "aero1.jpg", "aero3.jpg", "aloeL.jpg",       "apple.jpg",    "baboon.jpg",   "board.jpg",
-    "box_in_scene.png", "building.jpg", "butterfly.jpg", "fruits.jpg", "graf1.png", "graf3.png",
-    "home.jpg",  "leuvenA.jpg", "leuvenB.jpg",   "orange.jpg",   "rubberwhale1.png", "smarties.png",
-    "squirrel_cls.jpg", "starry_night.jpg", "stuff.jpg", "blox.jpg", "HappyFish.jpg"};
+    "aero1.jpg",        "aero3.jpg",        "aloeL.jpg",     "apple.jpg",  "baboon.jpg",       "board.jpg",
+    "box_in_scene.png", "building.jpg",     "butterfly.jpg", "fruits.jpg", "graf1.png",        "graf3.png",
+    "home.jpg",         "leuvenA.jpg",      "leuvenB.jpg",   "orange.jpg", "rubberwhale1.png", "smarties.png",
+    "squirrel_cls.jpg", "starry_night.jpg", "stuff.jpg",     "blox.jpg",   "HappyFish.jpg"};
 // Outdoor views for windows.
 const std::set<std::string> kViews = {"aero1.jpg", "aero3.jpg", "building.jpg", "leuvenA.jpg", "leuvenB.jpg"};
 

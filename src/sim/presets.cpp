@@ -13,23 +13,31 @@ struct PresetDef {
   const char* scene;
   const char* behaviour;
   const char* motion;
-  double seconds = 0;             // 0: keep the options' length
-  const char* kidnaps = "";       // gaps without frames (parseKidnaps), for relocalisation tests
-  const char* camera = "";        // intrinsics preset (fr1, fr2, fr3); "": keep the options'
+  double seconds = 0;        // 0: keep the options' length
+  const char* kidnaps = "";  // gaps without frames (parseKidnaps), for relocalisation tests
+  const char* camera = "";   // intrinsics preset (fr1, fr2, fr3); "": keep the options'
   bool trajectory_in_world = false;
   const char* synthetic_motion = "";  // when a tum:NAME path is missing
 };
 
 const PresetDef kPresets[] = {
-    {"walking_xyz", "office", "walking", "xyz"},        {"walking_rpy", "office", "walking", "rpy"},
-    {"walking_halfsphere", "office", "walking", "halfsphere"}, {"walking_static", "office", "walking", "static"},
-    {"sitting_xyz", "office", "sitting", "xyz"},        {"sitting_rpy", "office", "sitting", "rpy"},
-    {"sitting_halfsphere", "office", "sitting", "halfsphere"}, {"sitting_static", "office", "sitting", "static"},
-    {"static_xyz", "office", "none", "xyz"},            {"static_rpy", "office", "none", "rpy"},
-    {"static_halfsphere", "office", "none", "halfsphere"}, {"static_static", "office", "none", "static"},
-    {"lowtex_walking", "lowtex", "walking", "xyz"},     {"lowtex_static", "lowtex", "none", "xyz"},
+    {"walking_xyz", "office", "walking", "xyz"},
+    {"walking_rpy", "office", "walking", "rpy"},
+    {"walking_halfsphere", "office", "walking", "halfsphere"},
+    {"walking_static", "office", "walking", "static"},
+    {"sitting_xyz", "office", "sitting", "xyz"},
+    {"sitting_rpy", "office", "sitting", "rpy"},
+    {"sitting_halfsphere", "office", "sitting", "halfsphere"},
+    {"sitting_static", "office", "sitting", "static"},
+    {"static_xyz", "office", "none", "xyz"},
+    {"static_rpy", "office", "none", "rpy"},
+    {"static_halfsphere", "office", "none", "halfsphere"},
+    {"static_static", "office", "none", "static"},
+    {"lowtex_walking", "lowtex", "walking", "xyz"},
+    {"lowtex_static", "lowtex", "none", "xyz"},
     // Loop closing (docs/slam.md "Loop closing"): around the office and back to the start every 20 s, photo textures.
-    {"loop_static", "office", "none", "loop"},          {"loop_walking", "office", "walking", "loop"},
+    {"loop_static", "office", "none", "loop"},
+    {"loop_walking", "office", "walking", "loop"},
     // Kidnapped camera (relocalisation, new maps and merging): the loop motion, with two gaps after its first full
     // turn, so that the camera reappears in a part of the room it has mapped (108 and 126 deg further round).
     {"kidnap_static", "office", "none", "loop", 46, "22:6,34:7"},
@@ -49,15 +57,15 @@ struct HardPresetDef {
   const char* tum_clock;         // real clock for a synthetic motion ("" = none)
   bool start_in_view;
   double close_prob;
-  bool first_close;              // walker 1 comes close at once
-  double seconds;                // 0: keep the options' length
+  bool first_close;  // walker 1 comes close at once
+  double seconds;    // 0: keep the options' length
 };
 
 const HardPresetDef kHardPresets[] = {
     {"walking_xyz_hard", "office", "walking", 2, "tum:fr3_walking_xyz", "xyz", "", true, 0.2, false, 0},
     {"walking_rpy_hard", "office", "walking", 2, "rpy", "rpy", "fr3_walking_rpy", true, 0.2, false, 0},
-    {"walking_halfsphere_hard", "office", "walking", 2, "halfsphere", "halfsphere", "fr3_walking_halfsphere", true,
-     0.2, false, 0},
+    {"walking_halfsphere_hard", "office", "walking", 2, "halfsphere", "halfsphere", "fr3_walking_halfsphere", true, 0.2,
+     false, 0},
     {"walking_static_hard", "office", "walking", 2, "static", "static", "fr3_walking_static", true, 0.2, false, 0},
     {"sitting_xyz_hard", "office", "sitting", 2, "tum:fr3_sitting_xyz", "xyz", "", true, 0, false, 0},
     {"close_walkers", "office", "walking", 2, "tum:fr3_walking_xyz", "xyz", "", true, 0.5, true, 0},

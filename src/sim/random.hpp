@@ -13,9 +13,7 @@ inline std::uint64_t mix64(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
-inline std::uint64_t hash3(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
-  return mix64(a ^ mix64(b ^ mix64(c)));
-}
+inline std::uint64_t hash3(std::uint64_t a, std::uint64_t b, std::uint64_t c) { return mix64(a ^ mix64(b ^ mix64(c))); }
 
 // Uniform in [0, 1).
 inline double uniform01(std::uint64_t h) { return static_cast<double>(h >> 11) * (1.0 / 9007199254740992.0); }

@@ -46,8 +46,10 @@ bool prepare(const Quad& q, const Eigen::Isometry3d& T_cw, const PinholeCamera& 
     xmin = std::min(xmin, x), xmax = std::max(xmax, x), ymin = std::min(ymin, y), ymax = std::max(ymax, y);
   }
   auto clampTo = [](double v, int hi) { return static_cast<int>(std::clamp(v, -1.0, static_cast<double>(hi + 1))); };
-  c.x0 = std::max(0, clampTo(std::floor(xmin), cam.width)), c.x1 = std::min(cam.width - 1, clampTo(std::ceil(xmax), cam.width));
-  c.y0 = std::max(0, clampTo(std::floor(ymin), cam.height)), c.y1 = std::min(cam.height - 1, clampTo(std::ceil(ymax), cam.height));
+  c.x0 = std::max(0, clampTo(std::floor(xmin), cam.width)),
+  c.x1 = std::min(cam.width - 1, clampTo(std::ceil(xmax), cam.width));
+  c.y0 = std::max(0, clampTo(std::floor(ymin), cam.height)),
+  c.y1 = std::min(cam.height - 1, clampTo(std::ceil(ymax), cam.height));
   return c.x0 <= c.x1 && c.y0 <= c.y1;
 }
 

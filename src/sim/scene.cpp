@@ -43,17 +43,16 @@ void addFrame(std::vector<Quad>& q, const Wall& w, double x, double y, double wi
   auto box = [&](double u, double v, double bw, double bh) {
     addBox(q, at(u + bw / 2, v + bh / 2, depth / 2), V3(bw, depth, bh), yaw, t);
   };
-  box(x - bar, y, bar, height);               // left jamb
-  box(x + width, y, bar, height);             // right jamb
-  box(x - bar, y + height, width + 2 * bar, bar);  // head
+  box(x - bar, y, bar, height);                             // left jamb
+  box(x + width, y, bar, height);                           // right jamb
+  box(x - bar, y + height, width + 2 * bar, bar);           // head
   if (bottom) box(x - bar, y - bar, width + 2 * bar, bar);  // sill
 }
 
 void addSkirting(std::vector<Quad>& q, const std::vector<Wall>& walls, const TexturePtr& t) {
   for (const auto& w : walls) {
     const double yaw = std::atan2(w.right.y(), w.right.x());
-    addBox(q, w.corner + w.width / 2 * w.right + 0.05 * w.up + 0.01 * w.inward, V3(w.width - 0.02, 0.02, 0.1), yaw,
-           t);
+    addBox(q, w.corner + w.width / 2 * w.right + 0.05 * w.up + 0.01 * w.inward, V3(w.width - 0.02, 0.02, 0.1), yaw, t);
   }
 }
 
@@ -99,21 +98,25 @@ Scene makeOffice(std::uint64_t seed, const PhotoLibrary* photos) {
   s.name = "office";
   // With photographs: posters and window views from photos, their fine detail on walls, floor and desks.
   const bool real = photos && !photos->empty();
-  auto poster = [&](int w, int h, std::uint64_t sd) { return real ? photos->poster(w, h, sd) : textures::poster(w, h, sd); };
+  auto poster = [&](int w, int h, std::uint64_t sd) {
+    return real ? photos->poster(w, h, sd) : textures::poster(w, h, sd);
+  };
   auto detail = [&](cv::Mat base, std::uint64_t sd, double amount) {
     return real ? photos->detail(base, sd + 1000, amount) : base;
   };
   const double x0 = -2.5, x1 = 2.5, y0 = -3.0, y1 = 3.0, H = 3.0;
   auto floor = tex(detail(carpet(512, seed + 1, {0.42f, 0.40f, 0.38f}), seed + 1, 0.15), 1.2, 1.2);
   auto ceiling = tex(ceilingTiles(512, seed + 2), 1.2, 1.2);
-  std::vector<TexturePtr> walls{tex(detail(paint(256, seed + 3, {0.80f, 0.84f, 0.86f}, 0.10), seed + 3, 0.05), 2.0, 2.0),
-                                tex(detail(paint(256, seed + 4, {0.70f, 0.80f, 0.84f}, 0.10), seed + 4, 0.05), 2.0, 2.0),
-                                tex(detail(paint(256, seed + 5, {0.78f, 0.82f, 0.80f}, 0.10), seed + 5, 0.05), 2.0, 2.0),
-                                tex(detail(paint(256, seed + 6, {0.72f, 0.78f, 0.86f}, 0.10), seed + 6, 0.05), 2.0, 2.0)};
+  std::vector<TexturePtr> walls{
+      tex(detail(paint(256, seed + 3, {0.80f, 0.84f, 0.86f}, 0.10), seed + 3, 0.05), 2.0, 2.0),
+      tex(detail(paint(256, seed + 4, {0.70f, 0.80f, 0.84f}, 0.10), seed + 4, 0.05), 2.0, 2.0),
+      tex(detail(paint(256, seed + 5, {0.78f, 0.82f, 0.80f}, 0.10), seed + 5, 0.05), 2.0, 2.0),
+      tex(detail(paint(256, seed + 6, {0.72f, 0.78f, 0.86f}, 0.10), seed + 6, 0.05), 2.0, 2.0)};
   addRoom(s, floor, ceiling, walls, x0, x1, y0, y1, H);
   const auto W = roomWalls(x0, x1, y0, y1, H);
 
-  auto woodTop = tex(detail(wood(512, seed + 7, {0.20f, 0.33f, 0.50f}, {0.42f, 0.60f, 0.78f}), seed + 7, 0.1), 0.8, 0.8);
+  auto woodTop =
+      tex(detail(wood(512, seed + 7, {0.20f, 0.33f, 0.50f}, {0.42f, 0.60f, 0.78f}), seed + 7, 0.1), 0.8, 0.8);
   auto metal = tex(fractalNoise(128, seed + 8, {0.25f, 0.25f, 0.27f}, {0.40f, 0.40f, 0.42f}, 8, 3, 0.5), 0.3, 0.3);
   auto darkWood = tex(wood(256, seed + 9, {0.10f, 0.16f, 0.25f}, {0.22f, 0.32f, 0.45f}), 0.6, 0.6);
   auto frame = tex(fractalNoise(128, seed + 10, {0.85f, 0.85f, 0.85f}, {0.95f, 0.95f, 0.95f}, 4, 2, 0.5), 0.5, 0.5);
@@ -121,7 +124,8 @@ Scene makeOffice(std::uint64_t seed, const PhotoLibrary* photos) {
 
   // Far wall: posters, a whiteboard, a window with mullions, shelves full of books.
   const Wall& far = W[0];
-  wallQuad(s.quads, far.corner, far.right, far.up, far.inward, 0.55, 1.25, 0.70, 0.95, tex(poster(420, 570, seed + 12), 0.7, 0.95, false));
+  wallQuad(s.quads, far.corner, far.right, far.up, far.inward, 0.55, 1.25, 0.70, 0.95,
+           tex(poster(420, 570, seed + 12), 0.7, 0.95, false));
   wallQuad(s.quads, far.corner, far.right, far.up, far.inward, 1.55, 1.10, 1.40, 0.90,
            tex(textPage(700, 450, seed + 13, {0.96f, 0.96f, 0.96f}, {0.5f, 0.2f, 0.1f}, 0.9), 1.4, 0.9, false));
   addFrame(s.quads, far, 1.55, 1.10, 1.40, 0.90, 0.03, 0.03, metal, true);
@@ -144,25 +148,30 @@ Scene makeOffice(std::uint64_t seed, const PhotoLibrary* photos) {
   const Wall& left = W[2];
   wallQuad(s.quads, left.corner, left.right, left.up, left.inward, 3.9, 0.0, 0.9, 2.05, darkWood);
   addFrame(s.quads, left, 3.9, 0.0, 0.9, 2.05, 0.07, 0.05, frame, false);
-  wallQuad(s.quads, left.corner, left.right, left.up, left.inward, 2.2, 1.2, 0.8, 1.1, tex(poster(400, 550, seed + 16), 0.8, 1.1, false));
+  wallQuad(s.quads, left.corner, left.right, left.up, left.inward, 2.2, 1.2, 0.8, 1.1,
+           tex(poster(400, 550, seed + 16), 0.8, 1.1, false));
   const Wall& right = W[3];
-  wallQuad(s.quads, right.corner, right.right, right.up, right.inward, 1.4, 1.0, 0.75, 1.0, tex(poster(380, 500, seed + 17), 0.75, 1.0, false));
+  wallQuad(s.quads, right.corner, right.right, right.up, right.inward, 1.4, 1.0, 0.75, 1.0,
+           tex(poster(380, 500, seed + 17), 0.75, 1.0, false));
   wallQuad(s.quads, right.corner, right.right, right.up, right.inward, 3.0, 1.0, 1.4, 1.3,
            window(448, 416, seed + 18, {0.80f, 0.68f, 0.55f}, {0.98f, 0.92f, 0.82f}, 1.4, 1.3));
   s.quads.back().ir_return = 0.0f;
   if (real) s.quads.back().emission = 1.1f;
   addFrame(s.quads, right, 3.0, 1.0, 1.4, 1.3, 0.06, 0.08, frame, true);
   const Wall& back = W[1];
-  wallQuad(s.quads, back.corner, back.right, back.up, back.inward, 1.8, 1.1, 0.9, 1.2, tex(poster(450, 600, seed + 19), 0.9, 1.2, false));
+  wallQuad(s.quads, back.corner, back.right, back.up, back.inward, 1.8, 1.1, 0.9, 1.2,
+           tex(poster(450, 600, seed + 19), 0.9, 1.2, false));
   addSkirting(s.quads, W, skirting);
 
   // Cabinets: laminate with drawer fronts.
   cv::Mat drawers = fractalNoise(256, seed + 20, {0.55f, 0.62f, 0.66f}, {0.70f, 0.76f, 0.80f}, 4, 3, 0.5);
   for (int k = 1; k < 4; ++k) cv::line(drawers, {0, k * 64}, {256, k * 64}, cv::Scalar(60, 60, 60), 2);
-  for (int k = 0; k < 4; ++k) cv::rectangle(drawers, {108, k * 64 + 26}, {148, k * 64 + 34}, cv::Scalar(40, 40, 40), -1);
+  for (int k = 0; k < 4; ++k)
+    cv::rectangle(drawers, {108, k * 64 + 26}, {148, k * 64 + 34}, cv::Scalar(40, 40, 40), -1);
   auto drawerTex = tex(drawers, 0.5, 0.8, false);
   auto laminate = tex(fractalNoise(128, seed + 21, {0.55f, 0.62f, 0.66f}, {0.70f, 0.76f, 0.80f}, 4, 3, 0.5), 0.5, 0.5);
-  addBox(s.quads, V3(2.05, 2.6, 0.4), V3(0.5, 0.5, 0.8), 0, {laminate, laminate, laminate, drawerTex, laminate, laminate});
+  addBox(s.quads, V3(2.05, 2.6, 0.4), V3(0.5, 0.5, 0.8), 0,
+         {laminate, laminate, laminate, drawerTex, laminate, laminate});
   addBox(s.quads, V3(-2.2, 0.9, 0.9), V3(0.5, 0.6, 1.8), -M_PI / 2,
          {laminate, laminate, laminate, tex(drawers, 0.6, 1.8, false), laminate, laminate});
 
@@ -173,19 +182,20 @@ Scene makeOffice(std::uint64_t seed, const PhotoLibrary* photos) {
     const double cx = k == 0 ? -0.75 : 0.75;
     auto scr = tex(screen(480, 300, seed + 30 + k), 0.55, 0.34, false);
     addBox(s.quads, V3(cx, 2.15, 0.76 + 0.1), V3(0.06, 0.06, 0.2), 0, metal);
-    addBox(s.quads, V3(cx, 2.15, 0.76 + 0.38), V3(0.58, 0.04, 0.37), 0,
-           {metal, metal, metal, nullptr, metal, metal});
+    addBox(s.quads, V3(cx, 2.15, 0.76 + 0.38), V3(0.58, 0.04, 0.37), 0, {metal, metal, metal, nullptr, metal, metal});
     s.quads.push_back({V3(cx - 0.275, 2.128, 0.76 + 0.21), V3(0.55, 0, 0), V3(0, 0, 0.34), scr});
     s.quads.back().ir_return = 0.35f;  // a glossy screen returns little of the pattern
     addBox(s.quads, V3(cx, 1.85, 0.765), V3(0.45, 0.15, 0.02), 0,
            {metal, metal, metal, metal, tex(keyboard(450, 150), 0.45, 0.15, false), metal});
     // papers lying on the desk
-    s.quads.push_back({V3(cx + 0.3, 1.7, 0.7615), V3(0.21, 0, 0), V3(0, 0.297, 0),
-                       tex(textPage(210, 297, seed + 40 + k, {0.95f, 0.95f, 0.95f}, {0.1f, 0.1f, 0.1f}, 0.3), 0.21, 0.297, false)});
+    s.quads.push_back(
+        {V3(cx + 0.3, 1.7, 0.7615), V3(0.21, 0, 0), V3(0, 0.297, 0),
+         tex(textPage(210, 297, seed + 40 + k, {0.95f, 0.95f, 0.95f}, {0.1f, 0.1f, 0.1f}, 0.3), 0.21, 0.297, false)});
     // a pile of books and a box
     addBox(s.quads, V3(cx - 0.45, 2.05, 0.80), V3(0.25, 0.32, 0.08), 0.2,
            {tex(bookSpines(200, 64, seed + 50 + k), 0.25, 0.08, false), darkWood, darkWood,
-            tex(bookSpines(200, 64, seed + 52 + k), 0.25, 0.08, false), tex(poster(250, 320, seed + 54 + k), 0.25, 0.32, false), darkWood});
+            tex(bookSpines(200, 64, seed + 52 + k), 0.25, 0.08, false),
+            tex(poster(250, 320, seed + 54 + k), 0.25, 0.32, false), darkWood});
   }
   auto card = tex(cardboard(256, seed + 60), 0.45, 0.45);
   addBox(s.quads, V3(1.7, 1.8, 0.2), V3(0.4, 0.4, 0.4), 0.3, card);
@@ -245,8 +255,8 @@ Scene makeLowTexture(std::uint64_t seed) {
   // a plain cabinet and a radiator with fins (parallel strong lines)
   addBox(s.quads, V3(-1.6, 2.6, 0.45), V3(0.8, 0.5, 0.9), 0, shelf);
   for (int k = 0; k < 12; ++k)
-    addBox(s.quads, far.corner + (2.1 + 0.1 * k) * far.right + 0.5 * far.up + 0.06 * far.inward, V3(0.05, 0.06, 0.5),
-           0, frame);
+    addBox(s.quads, far.corner + (2.1 + 0.1 * k) * far.right + 0.5 * far.up + 0.06 * far.inward, V3(0.05, 0.06, 0.5), 0,
+           frame);
 
   s.seats = {V3(-0.7, 1.35, 0.47), V3(0.8, 1.35, 0.47)};
   s.lights = {{V3(-1.0, 0.5, 2.9), 0.6}, {V3(1.0, 1.5, 2.9), 0.6}};
@@ -268,12 +278,12 @@ void addBox(std::vector<Quad>& quads, const Eigen::Vector3d& c, const Eigen::Vec
     if (k < faces.size() && faces[k]) quads.push_back({o, u, v, faces[k], actor});
   };
   // Edges chosen so that u runs left-to-right and v upwards for a viewer outside the face.
-  face(0, lo + ex, ey, ez);            // +x
-  face(1, lo + ey, -ey, ez);           // -x
-  face(2, lo + ey + ex, -ex, ez);      // +y
-  face(3, lo, ex, ez);                 // -y
-  face(4, lo + ez, ex, ey);            // top
-  face(5, lo + ey, ex, -ey);           // bottom
+  face(0, lo + ex, ey, ez);        // +x
+  face(1, lo + ey, -ey, ez);       // -x
+  face(2, lo + ey + ex, -ex, ez);  // +y
+  face(3, lo, ex, ez);             // -y
+  face(4, lo + ez, ex, ey);        // top
+  face(5, lo + ey, ex, -ey);       // bottom
 }
 
 void addBox(std::vector<Quad>& quads, const Eigen::Vector3d& centre, const Eigen::Vector3d& size, double yaw,

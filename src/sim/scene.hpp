@@ -40,10 +40,10 @@ struct Scene {
   std::vector<Quad> quads;
   std::vector<Light> lights;
   double ambient = 0.4;
-  Eigen::Vector3d camera_position;  // start of every camera motion preset
-  Eigen::Vector3d look_at;          // what the camera looks at
-  StageArea walk_area;              // between the camera and the scene, where walkers cross the view
-  std::vector<Eigen::Vector3d> seats;  // seat positions (x, y, seat height) facing -y (towards the camera side)
+  Eigen::Vector3d camera_position;            // start of every camera motion preset
+  Eigen::Vector3d look_at;                    // what the camera looks at
+  StageArea walk_area;                        // between the camera and the scene, where walkers cross the view
+  std::vector<Eigen::Vector3d> seats;         // seat positions (x, y, seat height) facing -y (towards the camera side)
   Eigen::Vector3d turn_position{0, 0, 1.35};  // where the `turn` camera motion stands (facing each wall in turn)
 };
 

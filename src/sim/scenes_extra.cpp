@@ -26,16 +26,17 @@ struct Look {
   }
   cv::Mat view(int w, int h, std::uint64_t seed) const {
     return real() ? photos->view(w, h, seed)
-                  : textures::fractalNoise(std::max(w, h), seed, {0.75f, 0.7f, 0.6f}, {1.0f, 0.97f, 0.9f}, 8, 5, 0.6)(
-                        cv::Rect(0, 0, w, h)).clone();
+                  : textures::fractalNoise(std::max(w, h), seed, {0.75f, 0.7f, 0.6f}, {1.0f, 0.97f, 0.9f}, 8, 5,
+                                           0.6)(cv::Rect(0, 0, w, h))
+                        .clone();
   }
 };
 
 // A wall with window openings (u ranges along the wall, between sill and head height), and the view outside:
 // one bright photo quad `view_distance` behind the wall, far beyond the depth range, so no depth there.
 void windowWall(Scene& s, const Wall& w, const std::vector<std::pair<double, double>>& windows, double sill,
-                double head, const TexturePtr& wall_tex, const TexturePtr& frame, const Look& look,
-                std::uint64_t seed, double view_distance) {
+                double head, const TexturePtr& wall_tex, const TexturePtr& frame, const Look& look, std::uint64_t seed,
+                double view_distance) {
   auto piece = [&](double u0, double v0, double u1, double v1) {
     if (u1 - u0 > 1e-6 && v1 - v0 > 1e-6)
       s.quads.push_back({w.corner + u0 * w.right + v0 * w.up, (u1 - u0) * w.right, (v1 - v0) * w.up, wall_tex});
@@ -86,11 +87,14 @@ Scene makeLab(std::uint64_t seed, const PhotoLibrary* photos) {
   const auto W = roomWalls(x0, x1, y0, y1, H);
   std::vector<TexturePtr> paint_tex;
   for (int k = 0; k < 4; ++k)
-    paint_tex.push_back(tex(look.detail(paint(256, seed + 3 + k, {0.78f, 0.80f - 0.03f * k, 0.84f}, 0.1), seed + 3 + k, 0.06), 2.0, 2.0));
-  for (int k : {0, 1, 2}) s.quads.push_back({W[k].corner, W[k].width * W[k].right, W[k].height * W[k].up, paint_tex[k]});
+    paint_tex.push_back(tex(
+        look.detail(paint(256, seed + 3 + k, {0.78f, 0.80f - 0.03f * k, 0.84f}, 0.1), seed + 3 + k, 0.06), 2.0, 2.0));
+  for (int k : {0, 1, 2})
+    s.quads.push_back({W[k].corner, W[k].width * W[k].right, W[k].height * W[k].up, paint_tex[k]});
   auto metal = tex(fractalNoise(128, seed + 8, {0.25f, 0.25f, 0.27f}, {0.40f, 0.40f, 0.42f}, 8, 3, 0.5), 0.3, 0.3);
   auto frame = tex(fractalNoise(128, seed + 10, {0.85f, 0.85f, 0.85f}, {0.95f, 0.95f, 0.95f}, 4, 2, 0.5), 0.5, 0.5);
-  auto top = tex(look.detail(wood(512, seed + 7, {0.25f, 0.35f, 0.45f}, {0.5f, 0.62f, 0.75f}), seed + 7, 0.1), 0.8, 0.8);
+  auto top =
+      tex(look.detail(wood(512, seed + 7, {0.25f, 0.35f, 0.45f}, {0.5f, 0.62f, 0.75f}), seed + 7, 0.1), 0.8, 0.8);
   // Right wall (+x): three large windows with the distant view outside.
   windowWall(s, W[3], {{1.2, 1.8}, {4.6, 1.8}, {8.0, 1.8}}, 0.85, 2.45, paint_tex[3], frame, look, seed + 20, 14.0);
   // Far wall (9 m from the start: no depth), posters and a whiteboard.
@@ -162,7 +166,8 @@ Scene makeCorridor(std::uint64_t seed, const PhotoLibrary* photos) {
   }
   // A window at the far end.
   const Wall& far = W[0];
-  wallQuad(s.quads, far.corner, far.right, far.up, far.inward, 0.5, 0.9, 1.6, 1.4, tex(look.view(480, 420, seed + 21), 1.6, 1.4, false));
+  wallQuad(s.quads, far.corner, far.right, far.up, far.inward, 0.5, 0.9, 1.6, 1.4,
+           tex(look.view(480, 420, seed + 21), 1.6, 1.4, false));
   s.quads.back().emission = 1.1f;
   s.quads.back().ir_return = 0.0f;
   addSkirting(s.quads, W, tex(paint(64, seed + 9, {0.20f, 0.20f, 0.20f}, 0.02), 0.5, 0.5));
@@ -187,10 +192,8 @@ void addMonitor(Scene& s, double x, double y, double toward, const TexturePtr& m
   faces[toward < 0 ? 3 : 2] = nullptr;  // the screen's side
   addBox(s.quads, V3(x, y, top + 0.38), V3(0.58, 0.04, 0.37), 0, faces);
   const double face_y = y + 0.022 * toward;
-  if (toward < 0)
-    s.quads.push_back({V3(x - 0.275, face_y, top + 0.21), V3(0.55, 0, 0), V3(0, 0, 0.34), screen});
-  else
-    s.quads.push_back({V3(x + 0.275, face_y, top + 0.21), V3(-0.55, 0, 0), V3(0, 0, 0.34), screen});
+  if (toward < 0) s.quads.push_back({V3(x - 0.275, face_y, top + 0.21), V3(0.55, 0, 0), V3(0, 0, 0.34), screen});
+  else s.quads.push_back({V3(x + 0.275, face_y, top + 0.21), V3(-0.55, 0, 0), V3(0, 0, 0.34), screen});
   s.quads.back().ir_return = 0.35f;
 }
 
@@ -226,7 +229,8 @@ Scene makeDesk(std::uint64_t seed, const PhotoLibrary* photos) {
           tex(ceilingTiles(512, seed + 2), 1.2, 1.2), walls, x0, x1, y0, y1, H);
   const auto W = roomWalls(x0, x1, y0, y1, H);
   auto metal = tex(fractalNoise(128, seed + 8, {0.25f, 0.25f, 0.27f}, {0.40f, 0.40f, 0.42f}, 8, 3, 0.5), 0.3, 0.3);
-  auto top = tex(look.detail(wood(512, seed + 7, {0.22f, 0.35f, 0.52f}, {0.45f, 0.62f, 0.80f}), seed + 7, 0.12), 0.8, 0.8);
+  auto top =
+      tex(look.detail(wood(512, seed + 7, {0.22f, 0.35f, 0.52f}, {0.45f, 0.62f, 0.80f}), seed + 7, 0.12), 0.8, 0.8);
   auto dark_wood = tex(wood(256, seed + 9, {0.10f, 0.16f, 0.25f}, {0.22f, 0.32f, 0.45f}), 0.6, 0.6);
   auto frame = tex(fractalNoise(128, seed + 10, {0.85f, 0.85f, 0.85f}, {0.95f, 0.95f, 0.95f}, 4, 2, 0.5), 0.5, 0.5);
   auto card = tex(cardboard(256, seed + 60), 0.45, 0.45);
@@ -236,7 +240,8 @@ Scene makeDesk(std::uint64_t seed, const PhotoLibrary* photos) {
   };
   cv::Mat drawers = fractalNoise(256, seed + 20, {0.55f, 0.62f, 0.66f}, {0.70f, 0.76f, 0.80f}, 4, 3, 0.5);
   for (int k = 1; k < 4; ++k) cv::line(drawers, {0, k * 64}, {256, k * 64}, cv::Scalar(60, 60, 60), 2);
-  for (int k = 0; k < 4; ++k) cv::rectangle(drawers, {108, k * 64 + 26}, {148, k * 64 + 34}, cv::Scalar(40, 40, 40), -1);
+  for (int k = 0; k < 4; ++k)
+    cv::rectangle(drawers, {108, k * 64 + 26}, {148, k * 64 + 34}, cv::Scalar(40, 40, 40), -1);
   auto laminate = tex(fractalNoise(128, seed + 21, {0.55f, 0.62f, 0.66f}, {0.70f, 0.76f, 0.80f}, 4, 3, 0.5), 0.5, 0.5);
 
   // The two desks (top at 0.75 m): A on the -y side (its user sits at -y), B on the +y side.
@@ -249,8 +254,9 @@ Scene makeDesk(std::uint64_t seed, const PhotoLibrary* photos) {
   addBox(s.quads, V3(1.6, -0.2, 0.765), V3(0.45, 0.15, 0.02), M_PI, {metal, metal, metal, metal, keyboard_top, metal});
   // Papers, books, a mug, a phone, boxes, files, a lamp and a plant: clutter at every side of the desks.
   auto page = [&](double x, double y, std::uint64_t sd) {
-    s.quads.push_back({V3(x, y, 0.7615), V3(0.21, 0, 0), V3(0, 0.297, 0),
-                       tex(textPage(210, 297, sd, {0.95f, 0.95f, 0.95f}, {0.1f, 0.1f, 0.1f}, 0.3), 0.21, 0.297, false)});
+    s.quads.push_back(
+        {V3(x, y, 0.7615), V3(0.21, 0, 0), V3(0, 0.297, 0),
+         tex(textPage(210, 297, sd, {0.95f, 0.95f, 0.95f}, {0.1f, 0.1f, 0.1f}, 0.3), 0.21, 0.297, false)});
   };
   page(1.5, -1.42, seed + 40);
   page(1.75, -1.35, seed + 41);
@@ -263,16 +269,19 @@ Scene makeDesk(std::uint64_t seed, const PhotoLibrary* photos) {
   books(V3(0.72, -1.0, 0.79), 0.2, seed + 50);
   books(V3(2.0, -0.45, 0.79), -0.3, seed + 53);
   books(V3(2.02, -0.47, 0.87), 0.1, seed + 56);
-  addBox(s.quads, V3(1.55, -0.98, 0.8), V3(0.08, 0.08, 0.1), 0, {laminate, laminate, poster(0.08, 0.1, seed + 59), laminate, laminate, laminate});
-  addBox(s.quads, V3(1.95, -1.2, 0.78), V3(0.2, 0.18, 0.06), 0.4, {metal, metal, metal, metal, tex(keyboard(200, 180), 0.2, 0.18, false), metal});
+  addBox(s.quads, V3(1.55, -0.98, 0.8), V3(0.08, 0.08, 0.1), 0,
+         {laminate, laminate, poster(0.08, 0.1, seed + 59), laminate, laminate, laminate});
+  addBox(s.quads, V3(1.95, -1.2, 0.78), V3(0.2, 0.18, 0.06), 0.4,
+         {metal, metal, metal, metal, tex(keyboard(200, 180), 0.2, 0.18, false), metal});
   addBox(s.quads, V3(2.0, -0.95, 0.86), V3(0.3, 0.25, 0.2), 0.15, card);
   addBox(s.quads, V3(0.85, -0.22, 0.87), V3(0.3, 0.22, 0.22), 0,
          {laminate, laminate, tex(bookSpines(300, 220, seed + 62), 0.3, 0.22, false),
           tex(bookSpines(300, 220, seed + 63), 0.3, 0.22, false), laminate, laminate});
-  addBox(s.quads, V3(0.65, -0.6, 0.95), V3(0.03, 0.03, 0.4), 0, metal);   // lamp pole
+  addBox(s.quads, V3(0.65, -0.6, 0.95), V3(0.03, 0.03, 0.4), 0, metal);    // lamp pole
   addBox(s.quads, V3(0.72, -0.6, 1.15), V3(0.2, 0.12, 0.08), 0.3, frame);  // lamp head
   addBox(s.quads, V3(2.08, -0.08, 0.83), V3(0.14, 0.14, 0.16), 0, card);   // plant pot
-  addBox(s.quads, V3(2.08, -0.08, 1.0), V3(0.26, 0.26, 0.18), 0.5, tex(fabric(128, seed + 64, {0.15f, 0.40f, 0.18f}), 0.1, 0.1));
+  addBox(s.quads, V3(2.08, -0.08, 1.0), V3(0.26, 0.26, 0.18), 0.5,
+         tex(fabric(128, seed + 64, {0.15f, 0.40f, 0.18f}), 0.1, 0.1));
   // Chairs: A's user at -y, B's at +y (their backs away from the desks).
   addChairFacing(s, V3(1.0, -1.8, 0.47), -1, cloth, metal);
   addChairFacing(s, V3(1.75, 0.5, 0.47), 1, cloth, metal);
@@ -283,10 +292,12 @@ Scene makeDesk(std::uint64_t seed, const PhotoLibrary* photos) {
   // Along the walls, 0.3-0.45 m deep (what the camera sees across the desks).
   // Far wall (+y): bookshelf, cabinet, whiteboard, posters.
   const Wall& far = W[0];
-  wallQuad(s.quads, far.corner, far.right, far.up, far.inward, 0.4, 0.1, 1.8, 1.7, tex(bookSpines(720, 680, seed + 70), 1.8, 1.7, false), 0.35);
+  wallQuad(s.quads, far.corner, far.right, far.up, far.inward, 0.4, 0.1, 1.8, 1.7,
+           tex(bookSpines(720, 680, seed + 70), 1.8, 1.7, false), 0.35);
   for (double h : {0.1, 0.65, 1.2, 1.8})
     addBox(s.quads, far.corner + 1.3 * far.right + h * far.up + 0.2 * far.inward, V3(1.85, 0.4, 0.025), 0, dark_wood);
-  addBox(s.quads, V3(1.9, y1 - 0.25, 0.45), V3(0.7, 0.5, 0.9), 0, {laminate, laminate, laminate, tex(drawers, 0.7, 0.9, false), laminate, laminate});
+  addBox(s.quads, V3(1.9, y1 - 0.25, 0.45), V3(0.7, 0.5, 0.9), 0,
+         {laminate, laminate, laminate, tex(drawers, 0.7, 0.9, false), laminate, laminate});
   wallQuad(s.quads, far.corner, far.right, far.up, far.inward, 3.5, 1.0, 1.5, 1.0,
            tex(textPage(750, 500, seed + 71, {0.96f, 0.96f, 0.96f}, {0.5f, 0.2f, 0.1f}, 0.9), 1.5, 1.0, false));
   addFrame(s.quads, far, 3.5, 1.0, 1.5, 1.0, 0.03, 0.03, metal, true);
@@ -296,9 +307,11 @@ Scene makeDesk(std::uint64_t seed, const PhotoLibrary* photos) {
   for (int k = 0; k < 3; ++k) {
     addBox(s.quads, V3(x1 - 0.22, y1 - 0.8 - 0.9 * k, 0.55), V3(0.44, 0.85, 1.1), 0,
            {laminate, tex(drawers, 0.85, 1.1, false), laminate, laminate, laminate, laminate});
-    wallQuad(s.quads, right.corner, right.right, right.up, right.inward, 0.4 + 0.9 * k, 1.35, 0.7, 0.9, poster(0.7, 0.9, seed + 73 + k));
+    wallQuad(s.quads, right.corner, right.right, right.up, right.inward, 0.4 + 0.9 * k, 1.35, 0.7, 0.9,
+             poster(0.7, 0.9, seed + 73 + k));
   }
-  wallQuad(s.quads, right.corner, right.right, right.up, right.inward, 3.3, 1.0, 1.4, 1.3, tex(look.view(448, 416, seed + 76), 1.4, 1.3, false));
+  wallQuad(s.quads, right.corner, right.right, right.up, right.inward, 3.3, 1.0, 1.4, 1.3,
+           tex(look.view(448, 416, seed + 76), 1.4, 1.3, false));
   s.quads.back().ir_return = 0.0f;
   if (look.real()) s.quads.back().emission = 1.1f;
   addFrame(s.quads, right, 3.3, 1.0, 1.4, 1.3, 0.06, 0.08, frame, true);
@@ -306,25 +319,35 @@ Scene makeDesk(std::uint64_t seed, const PhotoLibrary* photos) {
   addBox(s.quads, V3(x1 - 0.3, y0 + 0.65, 0.85), V3(0.4, 0.4, 0.3), -0.1, card);
   // Back wall (-y): a bookshelf, a printer on a low cabinet, posters.
   const Wall& back = W[1];
-  wallQuad(s.quads, back.corner, back.right, back.up, back.inward, 0.9, 0.1, 1.6, 1.6, tex(bookSpines(640, 640, seed + 80), 1.6, 1.6, false), 0.35);
+  wallQuad(s.quads, back.corner, back.right, back.up, back.inward, 0.9, 0.1, 1.6, 1.6,
+           tex(bookSpines(640, 640, seed + 80), 1.6, 1.6, false), 0.35);
   for (double h : {0.1, 0.9, 1.7})
-    addBox(s.quads, back.corner + 1.7 * back.right + h * back.up + 0.2 * back.inward, V3(1.65, 0.4, 0.025), 0, dark_wood);
-  addBox(s.quads, V3(0.6, y0 + 0.25, 0.35), V3(0.9, 0.5, 0.7), 0, {laminate, laminate, tex(drawers, 0.9, 0.7, false), laminate, laminate, laminate});
-  addBox(s.quads, V3(0.6, y0 + 0.25, 0.85), V3(0.5, 0.4, 0.3), 0, {metal, metal, tex(keyboard(300, 180), 0.5, 0.3, false), metal, laminate, metal});
+    addBox(s.quads, back.corner + 1.7 * back.right + h * back.up + 0.2 * back.inward, V3(1.65, 0.4, 0.025), 0,
+           dark_wood);
+  addBox(s.quads, V3(0.6, y0 + 0.25, 0.35), V3(0.9, 0.5, 0.7), 0,
+         {laminate, laminate, tex(drawers, 0.9, 0.7, false), laminate, laminate, laminate});
+  addBox(s.quads, V3(0.6, y0 + 0.25, 0.85), V3(0.5, 0.4, 0.3), 0,
+         {metal, metal, tex(keyboard(300, 180), 0.5, 0.3, false), metal, laminate, metal});
   for (int k = 0; k < 3; ++k)
-    wallQuad(s.quads, back.corner, back.right, back.up, back.inward, 3.1 + 0.8 * k, 1.1 + 0.15 * (k % 2), 0.6, 0.8, poster(0.6, 0.8, seed + 81 + k));
+    wallQuad(s.quads, back.corner, back.right, back.up, back.inward, 3.1 + 0.8 * k, 1.1 + 0.15 * (k % 2), 0.6, 0.8,
+             poster(0.6, 0.8, seed + 81 + k));
   // Left wall (-x): a door, a tall cabinet, posters, boxes.
   const Wall& left = W[2];
   wallQuad(s.quads, left.corner, left.right, left.up, left.inward, 0.6, 0.0, 0.9, 2.05, dark_wood);
   addFrame(s.quads, left, 0.6, 0.0, 0.9, 2.05, 0.07, 0.05, frame, false);
-  addBox(s.quads, V3(x0 + 0.25, -1.6, 0.9), V3(0.5, 0.8, 1.8), 0, {tex(drawers, 0.8, 1.8, false), laminate, laminate, laminate, laminate, laminate});
+  addBox(s.quads, V3(x0 + 0.25, -1.6, 0.9), V3(0.5, 0.8, 1.8), 0,
+         {tex(drawers, 0.8, 1.8, false), laminate, laminate, laminate, laminate, laminate});
   for (int k = 0; k < 3; ++k)
-    wallQuad(s.quads, left.corner, left.right, left.up, left.inward, 3.0 + 0.85 * k, 1.1, 0.65, 0.85, poster(0.65, 0.85, seed + 85 + k));
-  addBox(s.quads, V3(x0 + 0.3, 0.3, 0.4), V3(0.6, 0.6, 0.8), 0, {tex(bookSpines(480, 640, seed + 88), 0.6, 0.8, false), laminate, laminate, laminate, laminate, laminate});
+    wallQuad(s.quads, left.corner, left.right, left.up, left.inward, 3.0 + 0.85 * k, 1.1, 0.65, 0.85,
+             poster(0.65, 0.85, seed + 85 + k));
+  addBox(s.quads, V3(x0 + 0.3, 0.3, 0.4), V3(0.6, 0.6, 0.8), 0,
+         {tex(bookSpines(480, 640, seed + 88), 0.6, 0.8, false), laminate, laminate, laminate, laminate, laminate});
   addBox(s.quads, V3(x0 + 0.3, 1.2, 0.2), V3(0.45, 0.4, 0.4), 0.3, card);
-  addSkirting(s.quads, W, tex(fractalNoise(64, seed + 11, {0.18f, 0.18f, 0.18f}, {0.26f, 0.26f, 0.26f}, 4, 2, 0.5), 0.5, 0.5));
+  addSkirting(s.quads, W,
+              tex(fractalNoise(64, seed + 11, {0.18f, 0.18f, 0.18f}, {0.26f, 0.26f, 0.26f}, 4, 2, 0.5), 0.5, 0.5));
 
-  s.lights = {{V3(0.0, -2.0, 2.8), 0.45}, {V3(2.6, -2.0, 2.8), 0.45}, {V3(0.0, 0.6, 2.8), 0.45}, {V3(2.6, 0.6, 2.8), 0.45}};
+  s.lights = {
+      {V3(0.0, -2.0, 2.8), 0.45}, {V3(2.6, -2.0, 2.8), 0.45}, {V3(0.0, 0.6, 2.8), 0.45}, {V3(2.6, 0.6, 2.8), 0.45}};
   s.ambient = 0.42;
   // The first pose of fr2/desk (for synthetic motions; the real path is used in this frame as it is).
   s.camera_position = V3(-0.1357, -1.4217, 1.4764);

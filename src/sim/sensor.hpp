@@ -3,8 +3,8 @@
 // documented numbers; with `enabled = false` the images are the exact renders (for tests).
 #include <Eigen/Geometry>
 #include <cstdint>
-#include <vector>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "ilslam/camera.hpp"
 
@@ -12,15 +12,15 @@ namespace ilslam::sim {
 
 struct DepthSensorOptions {
   bool enabled = true;
-  double min_depth = 0.5;   // m: nearer surfaces give no measurement (Kinect v1 minimum range)
-  double max_depth = 4.5;   // m: farther surfaces give no measurement
+  double min_depth = 0.5;  // m: nearer surfaces give no measurement (Kinect v1 minimum range)
+  double max_depth = 4.5;  // m: farther surfaces give no measurement
   // Structured-light triangulation: disparity d = f_ir * b / z is measured with Gaussian noise and quantised to
   // 1/8 pixel, so the depth error grows with z^2: sigma_z = z^2 / (f_ir b) * sigma_d = 1.5 mm at 1 m, 6 mm at 2 m
   // (Khoshelham and Elberink 2012 report about 1.4e-3 z^2 m for the Kinect v1).
   double baseline_m = 0.075;
   double ir_focal_px = 580.0;
   double disparity_sigma_px = 0.065;
-  bool quantise = true;               // 1/8-pixel disparity steps (11 mm at 2 m)
+  bool quantise = true;  // 1/8-pixel disparity steps (11 mm at 2 m)
   double subpixel_steps = 8.0;
   // Holes: at depth discontinuities (jump > edge_jump * z to a 4-neighbour) with probability edge_hole_prob, and
   // random dropout blobs (seeds with probability dropout_prob per pixel, radius 1..dropout_radius px).
@@ -60,7 +60,7 @@ struct RgbSensorOptions {
   int blur_samples = 7;
   double drift_amplitude = 0.05;  // slow auto-exposure drift: gain 1 +- this
   double drift_period_s = 13.0;
-  double vignetting = 0.22;       // brightness falls by this fraction at the image corners
+  double vignetting = 0.22;  // brightness falls by this fraction at the image corners
 };
 
 // True depth (CV_32F metres, 0 = nothing) to the 16-bit PNG image (value = z * depth_factor, 0 = no measurement).

@@ -11,10 +11,10 @@
 #include <fstream>
 #include <limits>
 #include <mutex>
-#include <optional>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <stdexcept>
 
 #include "io/association.hpp"
@@ -65,8 +65,7 @@ Clock syntheticClock(const SimOptions& o) {
 Clock fileClock(const fs::path& file, double seconds) {
   Clock c;
   for (const auto& row : readTextTable(file)) {
-    if (row.fields.size() < 4)
-      throw InputError(file, row.line, "expected 't_rgb rgb/x.png t_depth depth/y.png'");
+    if (row.fields.size() < 4) throw InputError(file, row.line, "expected 't_rgb rgb/x.png t_depth depth/y.png'");
     c.rgb.push_back(parseNumber(file, row.line, row.fields[0], "the rgb time stamp"));
     c.depth.push_back(parseNumber(file, row.line, row.fields[2], "the depth time stamp"));
     // A NaN or infinite stamp would make the sequence's length non-finite (people's walks, frame counts).
@@ -125,31 +124,58 @@ nlohmann::ordered_json settingsJson(const SimOptions& o) {
           {"seconds", o.seconds},
           {"seed", o.seed},
           {"camera",
-           {{"name", o.camera.name}, {"width", o.camera.width}, {"height", o.camera.height}, {"fx", o.camera.fx},
-            {"fy", o.camera.fy}, {"cx", o.camera.cx}, {"cy", o.camera.cy}, {"depth_factor", o.camera.depth_factor}}},
+           {{"name", o.camera.name},
+            {"width", o.camera.width},
+            {"height", o.camera.height},
+            {"fx", o.camera.fx},
+            {"fy", o.camera.fy},
+            {"cx", o.camera.cx},
+            {"cy", o.camera.cy},
+            {"depth_factor", o.camera.depth_factor}}},
           {"clock_model",
-           {{"rgb_rate_hz", o.rgb_rate_hz}, {"jitter_s", o.clock_jitter_s}, {"depth_offset_s", o.depth_offset_s},
-            {"frame_drop_prob", o.frame_drop_prob}, {"groundtruth_rate_hz", o.groundtruth_rate_hz}}},
+           {{"rgb_rate_hz", o.rgb_rate_hz},
+            {"jitter_s", o.clock_jitter_s},
+            {"depth_offset_s", o.depth_offset_s},
+            {"frame_drop_prob", o.frame_drop_prob},
+            {"groundtruth_rate_hz", o.groundtruth_rate_hz}}},
           {"hand_jitter", {{"translation_m", o.jitter.translation_m}, {"rotation_deg", o.jitter.rotation_deg}}},
           {"depth_sensor",
-           {{"enabled", d.enabled}, {"min_depth", d.min_depth}, {"max_depth", d.max_depth},
-            {"baseline_m", d.baseline_m}, {"ir_focal_px", d.ir_focal_px}, {"disparity_sigma_px", d.disparity_sigma_px},
-            {"quantise", d.quantise}, {"subpixel_steps", d.subpixel_steps}, {"edge_jump", d.edge_jump},
-            {"edge_hole_prob", d.edge_hole_prob}, {"dropout_prob", d.dropout_prob},
+           {{"enabled", d.enabled},
+            {"min_depth", d.min_depth},
+            {"max_depth", d.max_depth},
+            {"baseline_m", d.baseline_m},
+            {"ir_focal_px", d.ir_focal_px},
+            {"disparity_sigma_px", d.disparity_sigma_px},
+            {"quantise", d.quantise},
+            {"subpixel_steps", d.subpixel_steps},
+            {"edge_jump", d.edge_jump},
+            {"edge_hole_prob", d.edge_hole_prob},
+            {"dropout_prob", d.dropout_prob},
             {"dropout_radius", d.dropout_radius}}},
           {"effects",
-           {{"people", o.actors.kind}, {"photo_variety", o.actors.photo.variety}, {"photo_body", o.actors.photo.body},
-            {"realistic_walks", o.actors.walk.realistic}, {"people_at_start", o.actors.walk.start_in_view},
-            {"close_prob", o.actors.walk.close_prob}, {"first_close", o.actors.walk.first_close_s >= 0},
-            {"projector_shadow", d.projector_shadow}, {"fattening_px", d.fattening_px},
-            {"ir_dropout", d.ir_dropout}, {"photo_textures", o.photo_textures}, {"actor_blur", o.actor_blur},
+           {{"people", o.actors.kind},
+            {"photo_variety", o.actors.photo.variety},
+            {"photo_body", o.actors.photo.body},
+            {"realistic_walks", o.actors.walk.realistic},
+            {"people_at_start", o.actors.walk.start_in_view},
+            {"close_prob", o.actors.walk.close_prob},
+            {"first_close", o.actors.walk.first_close_s >= 0},
+            {"projector_shadow", d.projector_shadow},
+            {"fattening_px", d.fattening_px},
+            {"ir_dropout", d.ir_dropout},
+            {"photo_textures", o.photo_textures},
+            {"actor_blur", o.actor_blur},
             {"tum_clock", o.tum_clock}}},
           {"rgb_sensor",
-           {{"enabled", r.enabled}, {"read_noise", r.read_noise}, {"shot_noise", r.shot_noise},
-            {"exposure_s", r.exposure_s}, {"blur_samples", r.blur_samples}, {"drift_amplitude", r.drift_amplitude},
-            {"drift_period_s", r.drift_period_s}, {"vignetting", r.vignetting}}}};
+           {{"enabled", r.enabled},
+            {"read_noise", r.read_noise},
+            {"shot_noise", r.shot_noise},
+            {"exposure_s", r.exposure_s},
+            {"blur_samples", r.blur_samples},
+            {"drift_amplitude", r.drift_amplitude},
+            {"drift_period_s", r.drift_period_s},
+            {"vignetting", r.vignetting}}}};
 }
-
 
 // tum:NAME motions and real clocks resolved to files of tum_reference (fr3_walking_xyz: the ground truth of
 // rgbd_dataset_freiburg3_walking_xyz and associations/fr3_walking_xyz.txt); what is missing falls back to the
@@ -158,7 +184,7 @@ SimOptions resolveRealPaths(const SimOptions& in, std::vector<std::string>& note
   SimOptions o = in;
   auto recording = [](const std::string& name) {  // fr3_walking_xyz -> rgbd_dataset_freiburg3_walking_xyz
     return name.size() > 4 && name.rfind("fr", 0) == 0 ? "rgbd_dataset_freiburg" + name.substr(2, 1) + name.substr(3)
-                                                        : name;
+                                                       : name;
   };
   std::error_code ec;
   if (o.motion.rfind("tum:", 0) == 0) {
@@ -176,10 +202,8 @@ SimOptions resolveRealPaths(const SimOptions& in, std::vector<std::string>& note
   }
   if (!o.tum_clock.empty() && o.clock.empty()) {
     const fs::path assoc = o.tum_reference / "associations" / (o.tum_clock + ".txt");
-    if (!o.tum_reference.empty() && fs::is_regular_file(assoc, ec))
-      o.clock = assoc;
-    else
-      notes.push_back("real clock " + o.tum_clock + " not found: synthetic clock");
+    if (!o.tum_reference.empty() && fs::is_regular_file(assoc, ec)) o.clock = assoc;
+    else notes.push_back("real clock " + o.tum_clock + " not found: synthetic clock");
   }
   if (o.motion.rfind("tum:", 0) == 0) o.motion = o.synthetic_motion;  // the trajectory drives the camera
   return o;
@@ -256,10 +280,9 @@ std::vector<SimResult::Gap> cutKidnaps(const std::vector<Kidnap>& kidnaps, Clock
     const auto after = std::lower_bound(clock.rgb.begin(), clock.rgb.end(), t0 + k.end_s());
     const double next = i + 1 < kidnaps.size() ? kidnaps[i + 1].start_s : std::numeric_limits<double>::infinity();
     if (after == clock.rgb.end() || *after - t0 >= next)
-      throw std::invalid_argument(fmt::format("kidnap {}: no frame is left between its end ({:.6g} s) and {}",
-                                              kidnapText(k), k.end_s(),
-                                              std::isfinite(next) ? fmt::format("the next gap ({:.6g} s)", next)
-                                                                  : std::string("the end of the sequence")));
+      throw std::invalid_argument(fmt::format(
+          "kidnap {}: no frame is left between its end ({:.6g} s) and {}", kidnapText(k), k.end_s(),
+          std::isfinite(next) ? fmt::format("the next gap ({:.6g} s)", next) : std::string("the end of the sequence")));
     if (after == clock.rgb.begin())  // a gap within a frame pair of the start (its depth partner cut the first frame)
       throw std::invalid_argument(fmt::format("kidnap {}: no frame is left before the gap", kidnapText(k)));
     g.first_stamp_after = *after;
@@ -276,25 +299,26 @@ std::string kidnapText(const Kidnap& k) { return fmt::format("{}:{}", k.start_s,
 void validateKidnaps(std::vector<Kidnap>& kidnaps, double seconds) {
   for (const auto& k : kidnaps) {
     if (!std::isfinite(k.start_s) || !std::isfinite(k.duration_s))
-      throw std::invalid_argument(fmt::format("kidnap {}: START and DURATION must be finite numbers of seconds",
-                                              kidnapText(k)));
+      throw std::invalid_argument(
+          fmt::format("kidnap {}: START and DURATION must be finite numbers of seconds", kidnapText(k)));
     if (k.start_s <= 0)
-      throw std::invalid_argument(fmt::format(
-          "kidnap {}: START must be > 0 s (seconds since the first frame; frames must come before the gap)",
-          kidnapText(k)));
-    if (k.duration_s <= 0)
-      throw std::invalid_argument(fmt::format("kidnap {}: DURATION must be > 0 s", kidnapText(k)));
+      throw std::invalid_argument(
+          fmt::format("kidnap {}: START must be > 0 s (seconds since the first frame; frames must come before the gap)",
+                      kidnapText(k)));
+    if (k.duration_s <= 0) throw std::invalid_argument(fmt::format("kidnap {}: DURATION must be > 0 s", kidnapText(k)));
   }
   std::sort(kidnaps.begin(), kidnaps.end(), [](const Kidnap& a, const Kidnap& b) { return a.start_s < b.start_s; });
   for (std::size_t i = 1; i < kidnaps.size(); ++i)
     if (kidnaps[i].start_s <= kidnaps[i - 1].end_s())
-      throw std::invalid_argument(fmt::format("kidnaps {} and {} overlap (or touch): give separate gaps, with frames "
-                                              "between them, or one longer gap",
-                                              kidnapText(kidnaps[i - 1]), kidnapText(kidnaps[i])));
+      throw std::invalid_argument(
+          fmt::format("kidnaps {} and {} overlap (or touch): give separate gaps, with frames "
+                      "between them, or one longer gap",
+                      kidnapText(kidnaps[i - 1]), kidnapText(kidnaps[i])));
   if (!kidnaps.empty() && kidnaps.back().end_s() >= seconds)
-    throw std::invalid_argument(fmt::format("kidnap {}: the gap ends at {:.6g} s, not before the end of the "
-                                            "sequence ({:.6g} s): no frames would follow it (give a longer --seconds)",
-                                            kidnapText(kidnaps.back()), kidnaps.back().end_s(), seconds));
+    throw std::invalid_argument(
+        fmt::format("kidnap {}: the gap ends at {:.6g} s, not before the end of the "
+                    "sequence ({:.6g} s): no frames would follow it (give a longer --seconds)",
+                    kidnapText(kidnaps.back()), kidnaps.back().end_s(), seconds));
 }
 
 std::vector<Kidnap> parseKidnaps(const std::string& text) {
@@ -307,7 +331,8 @@ std::vector<Kidnap> parseKidnaps(const std::string& text) {
     start = end + 1;
     if (item.find_first_not_of(" \t") == std::string::npos) {
       if (end == text.size() && !kidnaps.empty()) break;  // a trailing comma
-      throw std::invalid_argument(fmt::format("--kidnap '{}': an empty item (expected START:DURATION, e.g. 22:6)", text));
+      throw std::invalid_argument(
+          fmt::format("--kidnap '{}': an empty item (expected START:DURATION, e.g. 22:6)", text));
     }
     const std::size_t colon = item.find(':');
     auto number = [&](const std::string& s, double& v) {
@@ -389,7 +414,8 @@ SimResult renderSequence(const SimOptions& options, const fs::path& out, const P
     // The turn stands where the scene says and starts facing +y (the far wall).
     const bool turn = o.motion == "turn";
     const Eigen::Vector3d from = turn ? scene.turn_position : scene.camera_position;
-    const Eigen::Vector3d to = turn ? Eigen::Vector3d(scene.turn_position + Eigen::Vector3d(0, 1, -0.1)) : scene.look_at;
+    const Eigen::Vector3d to =
+        turn ? Eigen::Vector3d(scene.turn_position + Eigen::Vector3d(0, 1, -0.1)) : scene.look_at;
     motion = makeCameraMotion(o.motion, from, to, o.jitter, o.seed);
     clock = o.clock.empty() ? syntheticClock(o) : fileClock(o.clock, seconds);
   }
@@ -494,8 +520,9 @@ SimResult renderSequence(const SimOptions& options, const fs::path& out, const P
                          stampName(clock.depth[j]));
   writeText(out / "associations.txt", assoc);
 
-  std::string det = "# oracle detections from the renderer: one line per visible person per rgb frame\n"
-                    "# timestamp class_name score x1 y1 x2 y2 (pixels; the box covers x1 <= x < x2, y1 <= y < y2)\n";
+  std::string det =
+      "# oracle detections from the renderer: one line per visible person per rgb frame\n"
+      "# timestamp class_name score x1 y1 x2 y2 (pixels; the box covers x1 <= x < x2, y1 <= y < y2)\n";
   nlohmann::ordered_json frames = nlohmann::json::array();
   double coverage_sum = 0;
   for (std::size_t k = 0; k < n_rgb; ++k) {

@@ -31,30 +31,30 @@ void validateKidnaps(std::vector<Kidnap>& kidnaps, double seconds);
 std::string kidnapText(const Kidnap& k);  // "22:6"
 
 struct SimOptions {
-  std::string scene = "office";      // office | lowtex | lab | corridor | desk
-  std::uint64_t scene_seed = 1;      // the room's textures and layout details
-  ActorOptions actors;               // behaviour walking | sitting | none, kind, count
+  std::string scene = "office";  // office | lowtex | lab | corridor | desk
+  std::uint64_t scene_seed = 1;  // the room's textures and layout details
+  ActorOptions actors;           // behaviour walking | sitting | none, kind, count
   // xyz | rpy | halfsphere | static | turn (facing each wall in turn, from Scene::turn_position) | tum:NAME (the
   // real TUM path NAME, e.g. tum:fr3_walking_xyz, from tum_reference, with its real clock where there is one)
   std::string motion = "xyz";
   std::string synthetic_motion = "xyz";  // what `--motion synthetic` gives, and tum:NAME when NAME is not found
   std::filesystem::path tum_reference;   // ../shared/tum_reference: real paths and clocks for tum:NAME, tum_clock
-  std::string tum_clock;             // take the real rgb/depth stamps of this fr3 recording (e.g. fr3_walking_rpy)
-  std::filesystem::path trajectory;  // follow this TUM trajectory instead of the preset
-  std::filesystem::path clock;       // take rgb/depth stamps from this associations file
+  std::string tum_clock;                 // take the real rgb/depth stamps of this fr3 recording (e.g. fr3_walking_rpy)
+  std::filesystem::path trajectory;      // follow this TUM trajectory instead of the preset
+  std::filesystem::path clock;           // take rgb/depth stamps from this associations file
   // Use the trajectory's poses as they are, in the scene's world frame (the "desk" scene is built in the frame of
   // the fr2/desk ground truth), instead of moving its first pose to the scene's start pose.
   bool trajectory_in_world = false;
-  std::vector<Kidnap> kidnaps;       // gaps without frames (relocalisation tests), in seconds from the first frame
+  std::vector<Kidnap> kidnaps;  // gaps without frames (relocalisation tests), in seconds from the first frame
   double seconds = 30.0;
-  std::uint64_t seed = 1;            // people, paths, jitter, noise
+  std::uint64_t seed = 1;  // people, paths, jitter, noise
   PinholeCamera camera = tumCameraPreset("fr3");
   double rgb_rate_hz = 30.0;
-  double clock_jitter_s = 0.0015;    // std of each stamp around the nominal 30 Hz grid
-  double depth_offset_s = 0.004;     // depth stamps follow rgb stamps by this much (plus jitter)
-  double frame_drop_prob = 0.005;    // each rgb or depth frame is missing with this probability
+  double clock_jitter_s = 0.0015;  // std of each stamp around the nominal 30 Hz grid
+  double depth_offset_s = 0.004;   // depth stamps follow rgb stamps by this much (plus jitter)
+  double frame_drop_prob = 0.005;  // each rgb or depth frame is missing with this probability
   double groundtruth_rate_hz = 100.0;
-  double start_stamp = 1600000000.0; // the first rgb stamp (TUM stamps are Unix time)
+  double start_stamp = 1600000000.0;  // the first rgb stamp (TUM stamps are Unix time)
   JitterOptions jitter;
   DepthSensorOptions depth_sensor;
   RgbSensorOptions rgb_sensor;
@@ -66,8 +66,8 @@ struct SimOptions {
   // Photo textures (posters, window views, surface detail) from these folders; empty: PhotoLibrary::defaultDirs().
   bool photo_textures = false;
   std::vector<std::filesystem::path> texture_dirs;
-  bool actor_blur = false;           // motion blur also follows the people's own motion
-  int threads = 0;                   // 0: all cores
+  bool actor_blur = false;  // motion blur also follows the people's own motion
+  int threads = 0;          // 0: all cores
 };
 
 // Named presets (walking_xyz, sitting_xyz, walking_rpy, ... and the harder ones of presets.cpp, e.g.
@@ -83,13 +83,13 @@ struct SimResult {
   std::size_t rgb_frames = 0, depth_frames = 0, groundtruth_poses = 0;
   int billboards = 0;
   double mean_coverage = 0, max_coverage = 0;  // share of the image covered by people
-  double share_frames_over_60 = 0;   // share of rgb frames where people cover >= 60 % of the image
-  double longest_over_60_s = 0;      // longest stretch of such frames (seconds, first to last stamp)
-  double first_frame_coverage = 0;   // people's coverage of the first rgb frame
-  double max_box_coverage = 0;       // the union of the people's boxes, as a share of the image: the largest
-  double longest_box_over_60_s = 0;  // and the longest stretch with boxes over 60 %
-  std::size_t photos_used = 0;       // photo textures in the scene's library
-  struct Gap {                       // what each kidnap cut out (meta.json "kidnaps" has the same)
+  double share_frames_over_60 = 0;             // share of rgb frames where people cover >= 60 % of the image
+  double longest_over_60_s = 0;                // longest stretch of such frames (seconds, first to last stamp)
+  double first_frame_coverage = 0;             // people's coverage of the first rgb frame
+  double max_box_coverage = 0;                 // the union of the people's boxes, as a share of the image: the largest
+  double longest_box_over_60_s = 0;            // and the longest stretch with boxes over 60 %
+  std::size_t photos_used = 0;                 // photo textures in the scene's library
+  struct Gap {                                 // what each kidnap cut out (meta.json "kidnaps" has the same)
     Kidnap kidnap;
     double last_stamp_before = 0, first_stamp_after = 0;  // rgb stamps either side of the gap
     std::size_t rgb_removed = 0, depth_removed = 0;

@@ -16,8 +16,7 @@ Texture::Texture(const cv::Mat& image, double metres_u, double metres_v, const c
   levels_.push_back(level);
   while (level.cols > 1 || level.rows > 1) {
     cv::Mat next;
-    cv::resize(level, next, cv::Size(std::max(1, level.cols / 2), std::max(1, level.rows / 2)), 0, 0,
-               cv::INTER_AREA);
+    cv::resize(level, next, cv::Size(std::max(1, level.cols / 2), std::max(1, level.rows / 2)), 0, 0, cv::INTER_AREA);
     levels_.push_back(next);
     level = next;
   }
@@ -89,9 +88,7 @@ cv::Mat periodicNoise(int size, std::uint64_t seed, int base_period, int octaves
         const double gx = x / cell;
         const int ix = static_cast<int>(gx);
         const double tx = gx - ix, sx = tx * tx * (3 - 2 * tx);
-        auto lattice = [&](int cx, int cy) {
-          return uniform01(hash3(seed, o * 7919 + (cx % period), cy % period));
-        };
+        auto lattice = [&](int cx, int cy) { return uniform01(hash3(seed, o * 7919 + (cx % period), cy % period)); };
         const double v = (lattice(ix, iy) * (1 - sx) + lattice(ix + 1, iy) * sx) * (1 - sy) +
                          (lattice(ix, iy + 1) * (1 - sx) + lattice(ix + 1, iy + 1) * sx) * sy;
         row[x] += static_cast<float>(amplitude * v);
@@ -200,8 +197,9 @@ cv::Mat ceilingTiles(int size, std::uint64_t seed) {
 
 cv::Mat textPage(int width, int height, std::uint64_t seed, cv::Vec3f paper, cv::Vec3f ink, double font_scale) {
   Rng rng(seed);
-  cv::Mat img = fractalNoise(std::max(width, height), seed, paper * 0.94f, paper, 8, 3, 0.5)(
-      cv::Rect(0, 0, width, height)).clone();
+  cv::Mat img =
+      fractalNoise(std::max(width, height), seed, paper * 0.94f, paper, 8, 3, 0.5)(cv::Rect(0, 0, width, height))
+          .clone();
   const int line_height = static_cast<int>(std::max(8.0, 28 * font_scale));
   for (int y = line_height + 4; y < height - 4; y += line_height) {
     int x = 6 + rng.integer(0, 10);
@@ -219,8 +217,8 @@ cv::Mat textPage(int width, int height, std::uint64_t seed, cv::Vec3f paper, cv:
 cv::Mat poster(int width, int height, std::uint64_t seed) {
   Rng rng(seed);
   const cv::Vec3f bg(rng.uniform(0.3f, 0.95f), rng.uniform(0.3f, 0.95f), rng.uniform(0.3f, 0.95f));
-  cv::Mat img = fractalNoise(std::max(width, height), seed, bg * 0.8f, bg, 4, 4, 0.6)(cv::Rect(0, 0, width, height))
-                    .clone();
+  cv::Mat img =
+      fractalNoise(std::max(width, height), seed, bg * 0.8f, bg, 4, 4, 0.6)(cv::Rect(0, 0, width, height)).clone();
   for (int k = 0; k < 14; ++k) {
     const cv::Scalar c(rng.uniform(0, 255), rng.uniform(0, 255), rng.uniform(0, 255));
     const cv::Point p(rng.integer(0, width), rng.integer(0, height));
@@ -232,8 +230,8 @@ cv::Mat poster(int width, int height, std::uint64_t seed) {
   }
   cv::putText(img, randomWord(rng, 4, 7), {width / 12, height / 6}, cv::FONT_HERSHEY_DUPLEX, width / 180.0,
               cv::Scalar(20, 20, 20), std::max(2, width / 120), cv::LINE_AA);
-  cv::Mat body = textPage(width - width / 6, height / 3, seed + 9, {0.95f, 0.95f, 0.93f}, {0.1f, 0.1f, 0.1f},
-                          width / 900.0);
+  cv::Mat body =
+      textPage(width - width / 6, height / 3, seed + 9, {0.95f, 0.95f, 0.93f}, {0.1f, 0.1f, 0.1f}, width / 900.0);
   body.copyTo(img(cv::Rect(width / 12, height - height / 3 - height / 12, body.cols, body.rows)));
   return img;
 }
@@ -275,10 +273,10 @@ cv::Mat keyboard(int width, int height) {
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) {
       const int kw = width / cols, kh = height / rows;
-      cv::rectangle(img, {c * kw + 2, r * kh + 2}, {(c + 1) * kw - 2, (r + 1) * kh - 2}, cv::Scalar(200, 200, 200),
-                    -1);
-      cv::putText(img, std::string(1, static_cast<char>('A' + (r * cols + c) % 26)), {c * kw + kw / 3, r * kh + 2 * kh / 3},
-                  cv::FONT_HERSHEY_PLAIN, 0.7, cv::Scalar(30, 30, 30), 1, cv::LINE_AA);
+      cv::rectangle(img, {c * kw + 2, r * kh + 2}, {(c + 1) * kw - 2, (r + 1) * kh - 2}, cv::Scalar(200, 200, 200), -1);
+      cv::putText(img, std::string(1, static_cast<char>('A' + (r * cols + c) % 26)),
+                  {c * kw + kw / 3, r * kh + 2 * kh / 3}, cv::FONT_HERSHEY_PLAIN, 0.7, cv::Scalar(30, 30, 30), 1,
+                  cv::LINE_AA);
     }
   return img;
 }

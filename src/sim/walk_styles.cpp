@@ -24,8 +24,8 @@ WalkPath WalkPath::realistic(const StageArea& a, const WalkStyle& st, double dur
   auto offStage = [&](bool right) {
     return Eigen::Vector2d(right ? a.x_max + rng.uniform(0.3, 0.8) : a.x_min - rng.uniform(0.3, 0.8), stageY());
   };
-  Eigen::Vector2d p = st.start_in_view ? Eigen::Vector2d(mid + side * rng.uniform(0.05, 0.4) * half, stageY())
-                                       : offStage(side > 0);
+  Eigen::Vector2d p =
+      st.start_in_view ? Eigen::Vector2d(mid + side * rng.uniform(0.05, 0.4) * half, stageY()) : offStage(side > 0);
   double t = start_time;
   auto walkTo = [&](const Eigen::Vector2d& q, double speed) {
     const double dt = (q - p).norm() / speed;
@@ -47,8 +47,8 @@ WalkPath WalkPath::realistic(const StageArea& a, const WalkStyle& st, double dur
       // Up to the camera, standing there (looking at something on the desk behind it, talking to the operator),
       // then away to a side: 60-70 % of the image for the stand.
       if (scheduled && st.first_close_s > 0) pause(st.first_close_s);
-      const Eigen::Vector2d q = st.camera_xy + rng.uniform(st.close_min_m, st.close_max_m) * dir +
-                                rng.uniform(-0.1, 0.1) * across;
+      const Eigen::Vector2d q =
+          st.camera_xy + rng.uniform(st.close_min_m, st.close_max_m) * dir + rng.uniform(-0.1, 0.1) * across;
       // The last 0.4 m straight towards the camera, so that the person stands facing it (full width).
       walkTo(q + 0.4 * dir, speed);
       walkTo(q, 0.6 * speed);  // people slow down before they stop

@@ -181,8 +181,8 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
       r.inliers = trackLocalMap(f);
       const bool recently_relocalised =
           f.id < last_relocalisation_frame_ + kRecentRelocalisationFrames && relocalisations_ > 0;
-      ok = r.inliers >= (recently_relocalised ? kMinLocalMapInliersAfterRelocalisation
-                                              : settings_.min_local_map_inliers);
+      ok = r.inliers >=
+           (recently_relocalised ? kMinLocalMapInliersAfterRelocalisation : settings_.min_local_map_inliers);
     }
     // Weak tracking: too few inliers, or no pose at all (people fill the view, a blurred frame), shortly after good
     // tracking. The frame keeps a pose (its own when enough inliers support it, else the motion model's) and makes
@@ -233,9 +233,10 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
         ++lost_events_;
         int matched = 0;
         for (const auto& p : f.points) matched += p != nullptr;
-        spdlog::debug("frame {} ({:.3f}): tracking lost with {} keypoints ({} removed as dynamic), {} matches, {} "
-                      "local-map inliers",
-                      f.id, f.timestamp, f.size(), f.excluded, matched, r.inliers);
+        spdlog::debug(
+            "frame {} ({:.3f}): tracking lost with {} keypoints ({} removed as dynamic), {} matches, {} "
+            "local-map inliers",
+            f.id, f.timestamp, f.size(), f.excluded, matched, r.inliers);
       }
       velocity_.reset();
       // The old map stays in the atlas for relocalisation and merging; the new one starts where the camera was last
@@ -607,8 +608,7 @@ void Tracker::createKeyFrame(Frame& f) {
   for (std::size_t i = 0; i < f.lines.size(); ++i) {
     const auto& m = f.line_matches[i];
     if (m && !f.line_outlier[i] && m->observationCount() > 0) kf->addMapLine(m, i);
-    else if (lineMakesMapLine(f, i))
-      createLineFromDepth(f, kf, i);
+    else if (lineMakesMapLine(f, i)) createLineFromDepth(f, kf, i);
   }
   mapper_.insertKeyFrame(kf);
   reference_ = kf;
@@ -677,10 +677,11 @@ bool Tracker::relocalise(Frame& f) {
     // place (nearly) none do.
     const bool copy = depth.seen_through >= kMinSeenThroughToReject &&
                       depth.seen_through > kMaxSeenThroughShare * (depth.agree + depth.seen_through);
-    spdlog::debug("frame {}: relocalisation against keyframe {} (t {:.2f}): {} matches{} (map against depth: {} "
-                  "agree, {} seen through{})",
-                  f.id, kf->id, kf->timestamp, n, found ? ", relocalised" : "", depth.agree, depth.seen_through,
-                  found && copy ? ": a copy of the place, rejected" : "");
+    spdlog::debug(
+        "frame {}: relocalisation against keyframe {} (t {:.2f}): {} matches{} (map against depth: {} "
+        "agree, {} seen through{})",
+        f.id, kf->id, kf->timestamp, n, found ? ", relocalised" : "", depth.agree, depth.seen_through,
+        found && copy ? ": a copy of the place, rejected" : "");
     found = found && !copy;
     if (!found) continue;
     reference_ = kf;

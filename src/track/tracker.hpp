@@ -6,11 +6,11 @@
 #include <optional>
 #include <vector>
 
+#include "ilslam/types.hpp"
 #include "map/frame.hpp"
 #include "map/map.hpp"
 #include "mapping/local_mapper.hpp"
 #include "optimize/line_residual.hpp"
-#include "ilslam/types.hpp"
 
 namespace ilslam {
 
@@ -19,11 +19,11 @@ class KeyFrameDatabase;
 
 struct TrackedFrameRecord {
   double timestamp = 0;
-  KeyFrame* reference = nullptr;       // pose stored relative to it, so later map corrections move the frame too
+  KeyFrame* reference = nullptr;  // pose stored relative to it, so later map corrections move the frame too
   Eigen::Isometry3d T_c_ref = Eigen::Isometry3d::Identity();
-  bool tracked = false;  // the frame has a pose
-  bool weak = false;     // ... from weak tracking (TrackingState::Weak)
-  bool predicted = false;  // ... predicted by the motion model alone (until tracking recovers and interpolates it)
+  bool tracked = false;      // the frame has a pose
+  bool weak = false;         // ... from weak tracking (TrackingState::Weak)
+  bool predicted = false;    // ... predicted by the motion model alone (until tracking recovers and interpolates it)
   bool relocalised = false;  // the pose came from relocalisation
   bool new_map = false;      // the frame started a new map of the atlas
 };
@@ -50,7 +50,7 @@ class Tracker {
     bool relocalised = false;
     bool new_map = false;  // the frame started a new map of the atlas
     int inliers = 0;
-    int line_inliers = 0;  // matched lines kept by the last optimisation (Point-Line frames)
+    int line_inliers = 0;            // matched lines kept by the last optimisation (Point-Line frames)
     std::vector<char> line_matched;  // per frame line
   };
   Result track(std::unique_ptr<Frame> frame);
@@ -127,9 +127,9 @@ class Tracker {
   std::vector<TrackedFrameRecord> records_;
   Eigen::Isometry3d last_T_c_ref_ = Eigen::Isometry3d::Identity();  // the last frame relative to its reference
   int lost_events_ = 0, relocalisations_ = 0, weak_events_ = 0, maps_started_ = 0;
-  int weak_frames_ = 0;  // consecutive weak frames up to the current one
+  int weak_frames_ = 0;      // consecutive weak frames up to the current one
   int unmapped_frames_ = 0;  // consecutive frames that could start a map but neither tracked nor relocalised
-  int point_line_run_ = 0;  // consecutive Point-Line frames up to the current one
+  int point_line_run_ = 0;   // consecutive Point-Line frames up to the current one
   void cullDynamicPoints(Frame& f);
 };
 

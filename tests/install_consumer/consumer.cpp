@@ -16,8 +16,8 @@ int main() {
   cv::RNG rng(7);
   for (int y = 0; y < wall.rows; ++y)
     for (int x = 0; x < wall.cols; ++x)
-      wall.at<uchar>(y, x) = (y % 3 == 0 && x % 3 == 0) ? static_cast<uchar>(rng.uniform(0, 256))
-                                                         : wall.at<uchar>(y - y % 3, x - x % 3);
+      wall.at<uchar>(y, x) =
+          (y % 3 == 0 && x % 3 == 0) ? static_cast<uchar>(rng.uniform(0, 256)) : wall.at<uchar>(y - y % 3, x - x % 3);
   const double depth_m = 2.0, step_m = 0.01;
   const cv::Mat depth(cam.height, cam.width, CV_32F, cv::Scalar(depth_m));
   ilslam::System system(settings);

@@ -100,10 +100,11 @@ configure_tsan() {
 tsan_run() {
   local log="$WORK/tsan.log"
   # exitcode=66: a report fails the run (and so this script) even when the program itself succeeded.
-  TSAN_OPTIONS="suppressions=$SUPP/tsan.supp:halt_on_error=0:exitcode=66:history_size=4:second_deadlock_stack=1" \
+  TSAN_OPTIONS="suppressions=$SUPP/tsan.supp:print_suppressions=1:halt_on_error=0:exitcode=66:history_size=4:second_deadlock_stack=1" \
     e2e build-tsan --async-detection 2>"$log" || { grep -c '^WARNING: ThreadSanitizer' "$log" >&2 || true;
       grep -A30 -m3 '^WARNING: ThreadSanitizer' "$log" >&2; echo "ThreadSanitizer reports: $log" >&2; return 1; }
-  echo "  ThreadSanitizer: no reports (suppressed third-party: $(grep -c 'Suppression' "$log" || echo 0))"
+  echo "  ThreadSanitizer: no reports from our code; third-party suppressions matched:"
+  grep -h -A12 'ThreadSanitizer: Matched' "$log" | grep -E '^ *[0-9]+ ' | sed 's/^ */    /' || echo "    none"
 }
 
 if [ $CI = 1 ]; then

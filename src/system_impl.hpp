@@ -26,39 +26,20 @@ class SystemImpl {
   SystemImpl(const SystemImpl&) = delete;
   SystemImpl& operator=(const SystemImpl&) = delete;
 
-  // bgr: CV_8UC3; depth: CV_32F metres (0 = none), registered to the colour image; timestamp in seconds.
-  // With dynamic removal on, keypoints on moving objects (from `input`, else the configured detector) and those
-  // failing the epipolar check are removed before tracking. Throws std::invalid_argument for empty or mismatched
-  // images. The detector model is loaded by the constructor (a bad path fails there, not mid-run).
-  TrackOutput track(const cv::Mat& bgr, const cv::Mat& depth, double timestamp, const FrameInput& input = {});
-  // Starts the detector on the frame that track() will be given next (e.g. from the thread that decodes it), so that
-  // its detection overlaps with the tracking of the current frame; track() with the same timestamp uses the result
-  // (any other prefetched frame is dropped). Same detections as without it. Does nothing without a detector or in
-  // asynchronous mode. May be called from another thread than track().
+  // System's calls, each documented in include/ilslam/system.hpp.
+  TrackOutput track(const cv::Mat& bgr, const cv::Mat& depth, double timestamp, const FrameInput& input);
   void prefetchDetection(const cv::Mat& bgr, double timestamp);
-  // Finishes the local mapper's queue and joins it; idempotent (the destructor calls it).
   void shutdown();
-
-  // Every tracked frame, camera-to-world, composed with the final pose of its reference keyframe.
   Trajectory cameraTrajectory() const;
-  // The atlas map of each cameraTrajectory() entry (after merges), in the same order.
   std::vector<int> cameraTrajectoryMaps() const;
-  // The keyframes made in this run (a loaded map's own keyframes are in its file, not in this run's trajectory).
   Trajectory keyFrameTrajectory() const;
   SystemStats stats() const;
-  // A copy of the map as it is now: points with their colour, lines, keyframe poses (and images with
-  // keyframe_image_step), for export and viewers; safe while the system runs.
   MapSnapshot mapSnapshot() const;
   const SystemSettings& settings() const { return settings_; }
-  // Writes the map (every keyframe, point and line, the graphs and id counters) to a map file, through a temporary
-  // file and a rename. Only after shutdown() (std::logic_error before: the map must not change while it is
-  // written); throws std::runtime_error naming the file when it cannot be written.
   MapFileInfo saveMap(const std::filesystem::path& file) const;
-  // What the constructor loaded from settings.load_map (ms: reading, checks and the keyframe database); none without.
   const std::optional<MapFileInfo>& loadedMap() const { return loaded_map_; }
-  // What a map file must match to be loaded by this system: camera, bf, ORB pyramid, vocabulary.
   MapFileHeader mapFileHeader() const;
-  // The map itself, read-only (tests, tools): only after shutdown(), when nothing changes it any more.
+  // The map itself, read-only (tests, tools: systemMap below): only after shutdown(), when nothing changes it.
   const Map& map() const { return *map_; }
 
  private:

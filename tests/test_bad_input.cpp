@@ -240,6 +240,10 @@ TEST(BadInput, MetaJsonThatDoesNotParseIsAnErrorNamingIt) {
   dir.write("seq/meta.json", R"({"settings": {"camera": {"width": 1e12}}})");
   EXPECT_TRUE(failsWith("run --no-dynamic --dataset " + q(seq) + " --out " + q(dir.path() / "r"),
                         {"meta.json", "settings.camera.width"}));
+  // A number beyond double: nlohmann's out_of_range.406 escaped as a foreign exception (found by fuzz_meta_json).
+  dir.write("seq/meta.json", R"({"generator": 5227460565e722222232222222222})");
+  EXPECT_TRUE(failsWith("run --no-dynamic --dataset " + q(seq) + " --out " + q(dir.path() / "r"),
+                        {"meta.json", "not valid JSON", "number overflow"}));
 }
 
 // ---------------------------------------------------------------------------------------------------------------

@@ -38,6 +38,11 @@ nlohmann::json readJson(const std::filesystem::path& meta) {
     std::string why = e.what();
     if (const auto at = why.find(": "); at != std::string::npos) why = why.substr(at + 2);
     throw InputError(meta, lineAt(text, e.byte == 0 ? 0 : e.byte - 1), "not valid JSON: " + why);
+  } catch (const nlohmann::json::exception& e) {
+    // The parser's other errors, e.g. out_of_range.406 for a number beyond double ("1e400"), found by fuzz_meta_json.
+    std::string why = e.what();
+    if (const auto at = why.find("] "); at != std::string::npos) why = why.substr(at + 2);
+    throw InputError(meta, 0, "not valid JSON: " + why);
   }
   return j;
 }

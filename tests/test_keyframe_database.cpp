@@ -3,6 +3,7 @@
 // view far from the first keyframe's.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <thread>
 
 #include "helpers/sensor.hpp"
@@ -76,6 +77,32 @@ TEST(KeyFrameDatabase, CovisibleScoresAccumulateAndTheBestOfEachGroupStandsForIt
   KeyFrameDatabase flat;
   for (std::uint64_t id : {1, 2, 3, 4}) flat.add(keyframe(id, id == 2 || id == 3 ? words(0, 10) : words(0, 9, 1)));
   EXPECT_EQ(ids(flat.relocalisationCandidates(query)), (std::vector<std::uint64_t>{2, 3, 1, 4}));
+}
+
+TEST(KeyFrameDatabase, TheBestSingleScoresJoinTheGroupsSoASparselyMappedPlaceIsTried) {
+  // A look-alike place mapped by a chain of covisible keyframes wins every group vote; the one keyframe that shows
+  // the queried place best (k9, score 1) is no group's best and only comes in as a best single score.
+  KeyFrameDatabase db;
+  const BowVector query = words(0, 10);
+  std::vector<KeyFramePtr> chain;
+  chain.push_back(keyframe(1, words(0, 9, 1)));  // 0.9: the best of every group of the chain
+  for (std::uint64_t id = 2; id <= 6; ++id) chain.push_back(keyframe(id, words(0, 9, 2)));  // lower
+  for (std::size_t a = 0; a < chain.size(); ++a)
+    for (std::size_t b = a + 1; b < chain.size(); ++b) connect(chain[a], chain[b], 30);
+  auto alone = keyframe(9, words(0, 10));      // 1.0, no covisible keyframe: group sum 1 against more than 4
+  auto weaker = keyframe(10, words(0, 9, 1));  // 0.9 alone
+  for (const auto& k : chain) db.add(k);
+  db.add(alone);
+  db.add(weaker);
+  EXPECT_EQ(ids(db.relocalisationCandidates(query)), (std::vector<std::uint64_t>{1}));
+  EXPECT_EQ(ids(db.relocalisationCandidates(query, 1)), (std::vector<std::uint64_t>{1, 9}));
+  const auto more = ids(db.relocalisationCandidates(query, 3));
+  ASSERT_EQ(more.size(), 4u);
+  EXPECT_EQ(more[0], 1u);
+  EXPECT_EQ(more[1], 9u);   // the best single score first,
+  EXPECT_EQ(more[2], 10u);  // then the next best alone,
+  EXPECT_GE(more[3], 2u);   // then a chain keyframe that was not a group's best
+  EXPECT_LE(more[3], 6u);
 }
 
 TEST(KeyFrameDatabase, ErasedAndBadKeyframesAreNoCandidates) {

@@ -106,12 +106,22 @@ std::vector<KeyFramePtr> KeyFrameDatabase::bestOfGroups(const Scores& scored, co
   return out;
 }
 
-std::vector<KeyFramePtr> KeyFrameDatabase::relocalisationCandidates(const BowVector& bow) const {
+std::vector<KeyFramePtr> KeyFrameDatabase::relocalisationCandidates(const BowVector& bow, int best_single) const {
   std::lock_guard<std::mutex> l(mutex_);
   const Scores scored = scoreFrequentSharers(bow, {});
   std::vector<KeyFrame*> starters;
   for (const auto& [kf, entry] : scored) starters.push_back(kf);
-  return bestOfGroups(scored, starters);
+  std::vector<KeyFramePtr> out = bestOfGroups(scored, starters);
+  if (best_single <= 0) return out;
+  std::vector<std::pair<double, KeyFramePtr>> singles;  // in id order, so equal scores keep a fixed order
+  for (const auto& [kf, entry] : scored)
+    if (std::none_of(out.begin(), out.end(), [&](const KeyFramePtr& c) { return c.get() == kf; }))
+      singles.push_back(entry);
+  const std::size_t n = std::min<std::size_t>(singles.size(), static_cast<std::size_t>(best_single));
+  std::partial_sort(singles.begin(), singles.begin() + static_cast<std::ptrdiff_t>(n), singles.end(),
+                    [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (std::size_t k = 0; k < n; ++k) out.push_back(singles[k].second);
+  return out;
 }
 
 std::vector<KeyFramePtr> KeyFrameDatabase::loopCandidates(const KeyFrame& query, double min_score) const {

@@ -24,7 +24,11 @@ class KeyFrameDatabase {
   // words with it; of them, those with more than 0.8 x the most shared words are scored; each scored keyframe's
   // score is summed with those of its 10 best covisible keyframes that were scored too, and the best-scoring keyframe
   // of that group stands for it; groups with more than 0.75 x the best sum are kept. Bad keyframes are skipped.
-  std::vector<KeyFramePtr> relocalisationCandidates(const BowVector& bow) const;
+  // Then, not in ORB-SLAM: the `best_single` scored keyframes with the highest scores of their own that are not
+  // candidates yet, best first. Group sums favour places mapped with many keyframes, so a place seen once by a sparse
+  // keyframe loses to a look-alike that many keyframes share (the second turn of a loop after a loop closure densified
+  // it); the keyframe that really shows the place still scores best alone.
+  std::vector<KeyFramePtr> relocalisationCandidates(const BowVector& bow, int best_single = 0) const;
 
   // The same for a keyframe, for loop detection: its covisible keyframes and itself are excluded, and only keyframes
   // scoring at least min_score (usually the lowest score of the keyframe against its own neighbours) start a group.

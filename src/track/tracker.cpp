@@ -660,7 +660,7 @@ bool Tracker::relocalise(Frame& f) {
   std::vector<KeyFramePtr> candidates;
   if (bow) {
     computeBoW(f);
-    candidates = keyframe_database_->relocalisationCandidates(f.bow);
+    candidates = keyframe_database_->relocalisationCandidates(f.bow, settings_.relocalisation_best_single);
   } else {
     candidates = bruteForceRelocalisationCandidates();
   }

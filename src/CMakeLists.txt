@@ -34,6 +34,7 @@ add_library(ilslam_lib SHARED
   match/matcher.cpp
   loop/vocabulary.cpp
   loop/vocabulary_file.cpp
+  loop/global_bundle_adjuster.cpp
   loop/keyframe_database.cpp
   loop/loop_closer.cpp
   match/bow_matcher.cpp

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/stopwatch.hpp"
 #include "io/binary_io.hpp"
 #include "io/errors.hpp"
 #include "map/keypoint_colours.hpp"
@@ -27,10 +28,6 @@ RigidMotion rigidMotionOf(const Eigen::Isometry3d& T) {
   cv::Rodrigues(R, rvec);
   const Eigen::Vector3d t = T.translation();
   return {cv::Vec3d(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)), cv::Vec3d(t.x(), t.y(), t.z())};
-}
-
-double msSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 SensorModel makeSensor(const SystemSettings& s, const OrbExtractor& orb) {

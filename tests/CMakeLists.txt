@@ -24,6 +24,7 @@ add_executable(ilslam_tests
   test_vocabulary.cpp
   test_keyframe_database.cpp
   test_loop.cpp
+  test_global_ba.cpp
   test_bonn.cpp
   test_bench.cpp
   test_method_presets.cpp

@@ -4,14 +4,9 @@
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 
+#include "core/stopwatch.hpp"
+
 namespace ilslam {
-namespace {
-
-double msSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
 
 FrameFilter::FrameFilter(const SystemSettings& settings)
     : settings_(settings),

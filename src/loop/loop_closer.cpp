@@ -14,14 +14,9 @@
 #include "loop/vocabulary.hpp"
 #include "match/bow_matcher.hpp"
 #include "match/matcher.hpp"
-#include "optimize/bundle_adjustment.hpp"
 
 namespace ilslam {
 namespace {
-
-double msSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 Eigen::Isometry3d umeyamaFit(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b,
                              const std::vector<int>& idx) {
@@ -100,15 +95,6 @@ int searchByProjection(const KeyFrame& kf, const Eigen::Isometry3d& T_cw, const 
     ++n;
   }
   return n;
-}
-
-// The keyframe a point or line moves with: `preferred` when it has a pose in `poses`, else its first observer there.
-KeyFrame* anchorOf(KeyFrame* preferred, const Observations& obs,
-                   const std::map<KeyFrame*, Eigen::Isometry3d, KeyFrameIdLess>& poses) {
-  if (preferred && poses.count(preferred)) return preferred;
-  for (const auto& [k, idx] : obs)
-    if (poses.count(k)) return k;
-  return nullptr;
 }
 
 }  // namespace
@@ -207,7 +193,12 @@ int searchByBoW(const KeyFrame& a, const KeyFrame& b, double ratio, std::vector<
 
 LoopCloser::LoopCloser(Map& map, LocalMapper& mapper, KeyFrameDatabase& database, const LoopSettings& settings,
                        bool threaded)
-    : map_(map), mapper_(mapper), database_(database), settings_(settings), threaded_(threaded) {
+    : map_(map),
+      mapper_(mapper),
+      database_(database),
+      settings_(settings),
+      threaded_(threaded),
+      gba_(map, mapper, settings, threaded) {
   if (threaded_) thread_ = std::thread([this] { run(); });
 }
 
@@ -262,12 +253,20 @@ void LoopCloser::shutdown() {
     std::lock_guard<std::mutex> l(queue_mutex_);
     stop_ = true;
   }
-  if (gba_thread_.joinable()) gba_thread_.join();  // a running global BA finishes and merges
+  gba_.wait();  // a running global BA finishes and merges
 }
 
 LoopStats LoopCloser::stats() const {
-  std::lock_guard<std::mutex> l(stats_mutex_);
-  return stats_;
+  LoopStats s;
+  {
+    std::lock_guard<std::mutex> l(stats_mutex_);
+    s = stats_;
+  }
+  const GlobalBundleAdjuster::Stats g = gba_.stats();
+  s.global_ba_runs = g.runs;
+  s.global_ba_aborted = g.aborted;
+  s.global_ba_ms = g.ms;
+  return s;
 }
 
 void LoopCloser::process(const KeyFramePtr& kf) {
@@ -464,7 +463,7 @@ bool LoopCloser::computeCorrection(const KeyFramePtr& kf) {
 
 void LoopCloser::correctLoop(const KeyFramePtr& kf) {
   mapper_.pause();
-  stopGlobalBundleAdjustment();
+  gba_.stop();
   using PoseMap = std::map<KeyFrame*, Eigen::Isometry3d, KeyFrameIdLess>;
   PoseMap corrected, uncorrected;
   std::map<MapPoint*, KeyFrame*> point_corrected_by;
@@ -643,12 +642,7 @@ void LoopCloser::correctLoop(const KeyFramePtr& kf) {
   loop_points_.clear();
   mapper_.resume();
 
-  if (settings_.global_ba) {
-    gba_abort_ = false;
-    gba_running_ = true;
-    if (threaded_) gba_thread_ = std::thread([this, id = kf->id] { runGlobalBundleAdjustment(id); });
-    else runGlobalBundleAdjustment(kf->id);
-  }
+  if (settings_.global_ba) gba_.start(kf->id);
 }
 
 void LoopCloser::alignMapsForMerge(const KeyFramePtr& kf) {
@@ -695,99 +689,6 @@ void LoopCloser::alignMapsForMerge(const KeyFramePtr& kf) {
   corrected_T_cw_ = kf->pose();  // both maps in one frame now: the match leaves no correction for the keyframe
   spdlog::debug("merge: map {} moved into map {} ({} keyframes, {:.3f} m, {:.2f} deg)", newer, older, moving.size(),
                 S.translation().norm(), Eigen::AngleAxisd(S.rotation()).angle() * 180 / M_PI);
-}
-
-void LoopCloser::stopGlobalBundleAdjustment() {
-  if (!gba_thread_.joinable()) return;
-  gba_abort_ = true;
-  gba_thread_.join();
-}
-
-void LoopCloser::runGlobalBundleAdjustment(std::uint64_t loop_kf_id) {
-  const auto t0 = std::chrono::steady_clock::now();
-  // Points only (the paper): no map line is a parameter, unless the measurement baseline asks for them.
-  const BundleProblem problem = buildGlobalProblem(map_, settings_.global_ba_lines, settings_.line_optimisation);
-  BundleOutput out;
-  const BundleResult r = runBundleAdjustment(problem, map_, &gba_abort_, &out);
-  bool merged = false;
-  if (!r.aborted && !gba_abort_) {
-    mapper_.pause();
-    if (!gba_abort_) {
-      using PoseMap = std::map<KeyFrame*, Eigen::Isometry3d, KeyFrameIdLess>;
-      std::lock_guard<std::mutex> lock(map_.updateMutex());
-      // Keyframes made meanwhile were not in the BA: they follow their parent through the spanning tree.
-      PoseMap gba = out.poses, before;
-      for (const auto& f : map_.keyFrames()) {
-        if (f->parent()) continue;
-        std::vector<KeyFrame*> stack{f.get()};
-        while (!stack.empty()) {
-          KeyFrame* k = stack.back();
-          stack.pop_back();
-          for (KeyFrame* c : k->children()) {
-            if (c->isBad()) continue;
-            if (!gba.count(c) && gba.count(k)) gba[c] = c->pose() * k->poseInverse() * gba[k];
-            stack.push_back(c);
-          }
-        }
-      }
-      KeyFrame* newest = nullptr;
-      for (auto& [k, T] : gba) {
-        if (k->isBad()) continue;
-        before[k] = k->pose();
-        k->setPose(T);
-        newest = k;
-      }
-      for (const auto& p : map_.mapPoints()) {
-        if (p->isBad()) continue;
-        if (auto it = out.positions.find(p.get()); it != out.positions.end()) {
-          p->setPosition(it->second);
-        } else {
-          KeyFrame* a = anchorOf(p->reference(), p->observations(), before);
-          if (!a) continue;
-          p->setPosition(gba[a].inverse() * before[a] * p->position());
-        }
-        p->updateNormalAndDepth();
-      }
-      std::map<std::uint64_t, KeyFrame*> by_id;
-      for (const auto& [k, T] : before) by_id[k->id] = k;
-      for (const auto& l : map_.mapLines()) {  // lines are no BA parameters: they move with their keyframe
-        if (l->isBad()) continue;
-        if (auto it = out.line_endpoints.find(l.get()); it != out.line_endpoints.end()) {
-          l->setEndpoints(it->second.first, it->second.second);
-          continue;
-        }
-        KeyFrame* a = anchorOf(by_id.count(l->first_keyframe_id) ? by_id[l->first_keyframe_id] : nullptr,
-                               l->observations(), before);
-        if (!a) continue;
-        const Eigen::Isometry3d move = gba[a].inverse() * before[a];
-        l->setEndpoints(move * l->start(), move * l->end());
-      }
-      if (newest) {
-        const Eigen::Isometry3d b = before[newest], n = gba[newest];
-        for (const auto& q : mapper_.queuedKeyFrames()) {
-          const Eigen::Isometry3d T_q = q->pose(), T_q_new = T_q * b.inverse() * n;
-          const Eigen::Isometry3d move = T_q_new.inverse() * T_q;
-          for (const auto& p : q->validMapPoints())
-            if (p->reference() == q.get() && !out.positions.count(p.get())) p->setPosition(move * p->position());
-          q->setPose(T_q_new);
-        }
-      }
-      merged = true;
-    }
-    mapper_.resume();
-  }
-  {
-    std::lock_guard<std::mutex> l(stats_mutex_);
-    if (merged) {
-      ++stats_.global_ba_runs;
-      stats_.global_ba_ms += msSince(t0);
-    } else {
-      ++stats_.global_ba_aborted;
-    }
-  }
-  spdlog::debug("global BA after loop at keyframe {}: {} ({:.0f} ms)", loop_kf_id, merged ? "merged" : "aborted",
-                msSince(t0));
-  gba_running_ = false;
 }
 
 }  // namespace ilslam

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "ilslam/types.hpp"
+#include "loop/global_bundle_adjuster.hpp"
 #include "loop/keyframe_database.hpp"
 #include "map/map.hpp"
 #include "mapping/local_mapper.hpp"
@@ -60,7 +61,7 @@ class LoopCloser {
   void processQueued();  // deterministic mode: detection, correction and global BA now, on the caller's thread
   void shutdown();       // finishes the queue, waits for a running global BA and joins the threads
   LoopStats stats() const;
-  bool globalBaRunning() const { return gba_running_.load(); }
+  bool globalBaRunning() const { return gba_.running(); }
 
  private:
   void run();
@@ -72,8 +73,6 @@ class LoopCloser {
   // spanning tree re-rooted at its keyframe of the match and hung below the other; correctLoop then welds them
   // (fusion, essential graph, global BA). Under the map-update lock, local mapping paused.
   void alignMapsForMerge(const KeyFramePtr& kf);
-  void runGlobalBundleAdjustment(std::uint64_t loop_kf_id);
-  void stopGlobalBundleAdjustment();
   void releaseCandidates();
 
   Map& map_;
@@ -102,11 +101,10 @@ class LoopCloser {
   std::vector<MapPointPtr> loop_points_;
   std::set<std::pair<std::uint64_t, std::uint64_t>> loop_edges_;  // (smaller id, larger id) of closed loops
 
-  std::thread gba_thread_;
-  std::atomic<bool> gba_abort_{false}, gba_running_{false};
-
   mutable std::mutex stats_mutex_;
-  LoopStats stats_;
+  LoopStats stats_;  // without the global BA's figures, which gba_ keeps
+
+  GlobalBundleAdjuster gba_;  // last: destroyed (a running one aborted) first
 };
 
 }  // namespace ilslam

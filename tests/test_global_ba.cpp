@@ -35,8 +35,8 @@ struct DisturbedMap {
       std::vector<float> depth;
       for (const auto& X : world) {
         const Eigen::Vector3d p = T * X;
-        keys.emplace_back(static_cast<float>(c.fx * p.x() / p.z() + c.cx), static_cast<float>(c.fy * p.y() / p.z() + c.cy),
-                          31.f);
+        keys.emplace_back(static_cast<float>(c.fx * p.x() / p.z() + c.cx),
+                          static_cast<float>(c.fy * p.y() / p.z() + c.cy), 31.f);
         depth.push_back(static_cast<float>(p.z()));
       }
       Frame f(k, k, keys, cv::Mat::zeros(static_cast<int>(keys.size()), 32, CV_8U), depth, &sensor);
@@ -80,7 +80,8 @@ struct DisturbedMap {
   }
   double poseError() const {  // mean translation error of the keyframes against the truth
     double sum = 0;
-    for (std::size_t k = 0; k < kfs.size(); ++k) sum += (kfs[k]->pose().translation() - true_poses[k].translation()).norm();
+    for (std::size_t k = 0; k < kfs.size(); ++k)
+      sum += (kfs[k]->pose().translation() - true_poses[k].translation()).norm();
     return sum / kfs.size();
   }
 };

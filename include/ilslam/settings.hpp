@@ -135,7 +135,7 @@ struct TrackingSettings {
   // anywhere: no motion model, and relocalisation goes first, as in weak tracking. 0: never (the default, chosen on
   // the kidnap trials: 0.5 s fixed one trial and broke two, docs/slam.md "Kidnapped camera").
   double relocalise_after_gap_s = 0.0;
-  double local_map_radius = 3.0;  // search radius factor for local map points (ORB-SLAM uses 3 for RGB-D)
+  double local_map_radius = 3.0;               // search radius factor for local map points (ORB-SLAM uses 3 for RGB-D)
   std::size_t relocalisation_candidates = 40;  // without a vocabulary: keyframes matched by brute force
   // With a vocabulary: besides the bag-of-words groups' best keyframes, this many keyframes with the best scores of
   // their own (a place seen by one sparse keyframe loses the group vote to look-alikes that many keyframes share).

@@ -30,6 +30,7 @@ tracking:
   min_local_map_inliers: 30
   local_map_radius: 3
   relocalisation_candidates: 40
+  relocalisation_best_single: 5
   close_points_created: 100
   max_queued_keyframes: 1
   weak_min_inliers: 12

@@ -30,7 +30,7 @@ tracking:
   min_local_map_inliers: 30
   local_map_radius: 3
   relocalisation_candidates: 40
-  relocalisation_best_single: 5
+  relocalisation_best_single: 1
   close_points_created: 100
   max_queued_keyframes: 1
   weak_min_inliers: 12
@@ -53,6 +53,8 @@ loop:
   ransac_threshold: 0.01
   min_inliers: 20
   min_projection_matches: 40
+  max_drift_m: 0.05
+  max_drift_share: 0.05
   global_ba: true
   global_ba_lines: false
   essential_min_weight: 100

@@ -139,7 +139,8 @@ struct TrackingSettings {
   std::size_t relocalisation_candidates = 40;  // without a vocabulary: keyframes matched by brute force
   // With a vocabulary: besides the bag-of-words groups' best keyframes, this many keyframes with the best scores of
   // their own (a place seen by one sparse keyframe loses the group vote to look-alikes that many keyframes share).
-  int relocalisation_best_single = 5;
+  // 1: measured in docs/vocabulary.md (5 relocalised onto a look-alike that 1 never tried).
+  int relocalisation_best_single = 1;
   int close_points_created = 100;  // at least this many depth points per new keyframe
   // Threaded mode: tracking waits after a new keyframe while more than this many wait for local mapping, so that
   // accuracy does not depend on the machine's speed (a slow machine would otherwise skip keyframes and BA).
@@ -173,6 +174,10 @@ struct LoopSettings {
   double ransac_threshold = 0.01;   // 3D inlier distance per metre of depth (0.01: 1 cm at 1 m, 3 cm at 3 m)
   int min_inliers = 20;             // RANSAC inliers
   int min_projection_matches = 40;  // matches after guided matching by projection (ORB-SLAM's 40)
+  // A loop within one map may move the current keyframe by at most max_drift_m + max_drift_share x the camera path
+  // between the two keyframes: more is a look-alike place, not drift (0 share: no such check, as ORB-SLAM).
+  double max_drift_m = 0.05;
+  double max_drift_share = 0.05;
   bool global_ba = true;            // global BA (points only) after the pose graph
   // Map lines as global BA parameters too. Not the paper's method (lines never take part in global BA): the baseline
   // that measures what leaving them out saves (docs/slam.md). Uses line_optimisation, which System copies from lines.*.

@@ -360,6 +360,18 @@ bool LoopCloser::detectLoop(const KeyFramePtr& kf) {
   return !enough_consistent_.empty();
 }
 
+double LoopCloser::pathLength(std::uint64_t from_id, std::uint64_t to_id, int map_id) const {
+  if (from_id > to_id) std::swap(from_id, to_id);
+  double length = 0;
+  const KeyFrame* previous = nullptr;
+  for (const auto& k : map_.keyFrames()) {
+    if (k->id < from_id || k->id > to_id || k->mapId() != map_id) continue;
+    if (previous) length += (k->poseInverse().translation() - previous->poseInverse().translation()).norm();
+    previous = k.get();
+  }
+  return length;
+}
+
 bool LoopCloser::computeCorrection(const KeyFramePtr& kf) {
   const Eigen::Isometry3d T_kw = kf->pose();
   const SensorModel& s = *kf->sensor;
@@ -447,6 +459,20 @@ bool LoopCloser::computeCorrection(const KeyFramePtr& kf) {
       if (in[k]) kept[xi[k]] = current[xi[k]], ++total;
     if (total < settings_.min_projection_matches) {
       reject("matches after guided matching", total);
+      continue;
+    }
+    // In one map the correction undoes the drift accumulated between the two keyframes, which grows with the path
+    // travelled between them; a correction far beyond that is a match on a look-alike place (repeated textures
+    // agree in 3D too), not a revisit. Between two maps any transform is possible.
+    const bool same_map = cand->mapId() == kf->mapId();
+    const double travelled = same_map ? pathLength(cand->id, kf->id, kf->mapId()) : 0.0;
+    const double shift = (T_corr.inverse().translation() - kf->poseInverse().translation()).norm();
+    const double turn = Eigen::AngleAxisd((T_corr * kf->poseInverse()).rotation()).angle() * 180.0 / M_PI;
+    spdlog::debug("loop: keyframe {} -> {}: correction {:.3f} m, {:.2f} deg after {:.2f} m travelled{}", kf->id,
+                  cand->id, shift, turn, travelled, same_map ? "" : " (another map)");
+    if (same_map && settings_.max_drift_share > 0 &&
+        shift > settings_.max_drift_m + settings_.max_drift_share * travelled) {
+      reject("correction beyond the drift of the path between them (mm)", static_cast<int>(1000 * shift));
       continue;
     }
     spdlog::debug("loop: keyframe {} (t {:.2f}) -> {} (t {:.2f}): {} bow, {} ransac, {} final matches", kf->id,

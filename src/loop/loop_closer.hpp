@@ -68,6 +68,9 @@ class LoopCloser {
   void process(const KeyFramePtr& kf);
   bool detectLoop(const KeyFramePtr& kf);
   bool computeCorrection(const KeyFramePtr& kf);
+  // Distance along the camera path of map `map_id` from keyframe from_id to to_id: the sum over its active keyframes
+  // between them, in id (creation) order, of the distances between consecutive camera centres.
+  double pathLength(std::uint64_t from_id, std::uint64_t to_id, int map_id) const;
   void correctLoop(const KeyFramePtr& kf);
   // A verified match between two maps: the newer map moves rigidly into the older one's frame and takes its id, its
   // spanning tree re-rooted at its keyframe of the match and hung below the other; correctLoop then welds them

@@ -178,7 +178,7 @@ struct LoopSettings {
   // between the two keyframes: more is a look-alike place, not drift (0 share: no such check, as ORB-SLAM).
   double max_drift_m = 0.05;
   double max_drift_share = 0.05;
-  bool global_ba = true;            // global BA (points only) after the pose graph
+  bool global_ba = true;  // global BA (points only) after the pose graph
   // Map lines as global BA parameters too. Not the paper's method (lines never take part in global BA): the baseline
   // that measures what leaving them out saves (docs/slam.md). Uses line_optimisation, which System copies from lines.*.
   bool global_ba_lines = false;

@@ -2,6 +2,7 @@
 // a running one and nothing of it is written; one left to finish merges its result into the map.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "helpers/sensor.hpp"
@@ -87,17 +88,21 @@ struct DisturbedMap {
 };
 
 bool samePoses(const std::vector<Eigen::Isometry3d>& a, const std::vector<Eigen::Isometry3d>& b) {
-  for (std::size_t k = 0; k < a.size(); ++k)
-    if (!a[k].matrix().isApprox(b[k].matrix(), 0)) return false;
-  return true;
+  return std::equal(a.begin(), a.end(), b.begin(), b.end(),
+                    [](const Eigen::Isometry3d& x, const Eigen::Isometry3d& y) { return x.matrix() == y.matrix(); });
 }
+
+// The map with local mapping inline and the global BA on its own thread, as the threaded system runs it.
+struct ThreadedRig : DisturbedMap {
+  LocalMapper mapper{map, MappingSettings{}, false};
+  GlobalBundleAdjuster gba{map, mapper, LoopSettings{}, true};
+};
 
 }  // namespace
 
 TEST(GlobalBundleAdjuster, StoppedWhileRunningOnItsThreadItWritesNothing) {
-  DisturbedMap m;
-  LocalMapper mapper(m.map, MappingSettings{}, false);
-  GlobalBundleAdjuster gba(m.map, mapper, LoopSettings{}, true);
+  ThreadedRig m;
+  GlobalBundleAdjuster& gba = m.gba;
   const auto poses = m.poses();
   const auto positions = m.positions();
   gba.start(1);
@@ -111,9 +116,8 @@ TEST(GlobalBundleAdjuster, StoppedWhileRunningOnItsThreadItWritesNothing) {
 }
 
 TEST(GlobalBundleAdjuster, ANewCorrectionAbortsTheRunningOneAndTheNewOneMerges) {
-  DisturbedMap m;
-  LocalMapper mapper(m.map, MappingSettings{}, false);
-  GlobalBundleAdjuster gba(m.map, mapper, LoopSettings{}, true);
+  ThreadedRig m;
+  GlobalBundleAdjuster& gba = m.gba;
   const double error_before = m.poseError();
   const auto positions = m.positions();
   gba.start(1);

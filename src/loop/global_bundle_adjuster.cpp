@@ -7,8 +7,7 @@
 
 namespace ilslam {
 
-KeyFrame* anchorOf(KeyFrame* preferred, const Observations& obs,
-                   const std::map<KeyFrame*, Eigen::Isometry3d, KeyFrameIdLess>& poses) {
+KeyFrame* anchorOf(KeyFrame* preferred, const Observations& obs, const KeyFramePoses& poses) {
   if (preferred && poses.count(preferred)) return preferred;
   for (const auto& [k, idx] : obs)
     if (poses.count(k)) return k;
@@ -53,10 +52,9 @@ void GlobalBundleAdjuster::run(std::uint64_t loop_kf_id) {
   if (!r.aborted && !abort_) {
     mapper_.pause();
     if (!abort_) {
-      using PoseMap = std::map<KeyFrame*, Eigen::Isometry3d, KeyFrameIdLess>;
       std::lock_guard<std::mutex> lock(map_.updateMutex());
       // Keyframes made meanwhile were not in the BA: they follow their parent through the spanning tree.
-      PoseMap gba = out.poses, before;
+      KeyFramePoses gba = out.poses, before;
       for (const auto& f : map_.keyFrames()) {
         if (f->parent()) continue;
         std::vector<KeyFrame*> stack{f.get()};

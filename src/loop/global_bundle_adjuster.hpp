@@ -17,10 +17,12 @@
 
 namespace ilslam {
 
+// Keyframe poses (T_cw) of a correction, in id order.
+using KeyFramePoses = std::map<KeyFrame*, Eigen::Isometry3d, KeyFrameIdLess>;
+
 // The keyframe a point or line moves with in a correction: `preferred` when it has a pose in `poses`, else its first
 // observer there (null: none).
-KeyFrame* anchorOf(KeyFrame* preferred, const Observations& obs,
-                   const std::map<KeyFrame*, Eigen::Isometry3d, KeyFrameIdLess>& poses);
+KeyFrame* anchorOf(KeyFrame* preferred, const Observations& obs, const KeyFramePoses& poses);
 
 class GlobalBundleAdjuster {
  public:

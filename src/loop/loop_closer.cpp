@@ -6,7 +6,6 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <chrono>
 #include <climits>
 #include <random>
 
@@ -490,8 +489,7 @@ bool LoopCloser::computeCorrection(const KeyFramePtr& kf) {
 void LoopCloser::correctLoop(const KeyFramePtr& kf) {
   mapper_.pause();
   gba_.stop();
-  using PoseMap = std::map<KeyFrame*, Eigen::Isometry3d, KeyFrameIdLess>;
-  PoseMap corrected, uncorrected;
+  KeyFramePoses corrected, uncorrected;
   std::map<MapPoint*, KeyFrame*> point_corrected_by;
   std::map<MapLine*, KeyFrame*> line_corrected_by;
   std::map<KeyFrame*, std::set<KeyFrame*, KeyFrameIdLess>, KeyFrameIdLess> loop_connections;
@@ -616,7 +614,7 @@ void LoopCloser::correctLoop(const KeyFramePtr& kf) {
 
   {
     std::lock_guard<std::mutex> lock(map_.updateMutex());
-    PoseMap before_map;
+    KeyFramePoses before_map;
     for (std::size_t k = 0; k < kfs.size(); ++k) before_map[kfs[k].get()] = before[k];
     const Eigen::Isometry3d T_kw_before = kf->pose();
     for (std::size_t k = 0; k < kfs.size(); ++k) kfs[k]->setPose(T[k]);

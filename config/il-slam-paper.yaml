@@ -35,6 +35,7 @@ tracking:
   max_queued_keyframes: 1
   weak_min_inliers: 12
   weak_max_frames: 30
+  weak_max_blind_frames: 90
   relocalise_after_gap_s: 0
   new_map_on_loss: true
   new_map_after_unmapped_frames: 5

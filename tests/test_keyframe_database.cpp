@@ -182,8 +182,8 @@ TEST(BowRelocalisation, FindsAViewFarFromTheFirstKeyframe) {
       t = f.timestamp;
     }
     const RgbdFrame q = ds.load(query);
-    // Black for longer than weak tracking lasts: lost.
-    const int black = settings.tracking.weak_max_frames + 2;
+    // Black for longer than weak tracking lasts through blind frames: lost.
+    const int black = settings.tracking.weak_max_blind_frames + settings.tracking.weak_max_frames + 2;
     for (int k = 1; k <= black; ++k) system.track(cv::Mat(q.rgb.size(), CV_8UC3, cv::Scalar(0)), q.depth, t + 0.03 * k);
     EXPECT_EQ(system.stats().lost_events, 1);
     const TrackOutput out = system.track(q.rgb, q.depth, t + 0.03 * (black + 1));

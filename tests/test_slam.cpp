@@ -318,14 +318,26 @@ TEST(System, BadInputIsRejectedOrSurvived) {
   EXPECT_EQ(system.stats().lost_events, 0);
   EXPECT_EQ(system.stats().weak_events, 1);
   EXPECT_EQ(system.stats().frames_weak, 3u);
-  // Black for longer than weak tracking lasts: lost, and found again by relocalisation when the images return
-  // (the frame after the short stretch may have been relocalised already: weak tracking asks relocalisation first).
+  // Black frames are blind (no keypoints: a person right in front of the lens): weak tracking goes on through them
+  // beyond weak_max_frames, up to weak_max_blind_frames, and tracking resumes without a loss.
+  const int blind = settings.tracking.weak_max_frames + 10;
+  ASSERT_LT(blind, settings.tracking.weak_max_blind_frames);
+  for (int k = 0; k < blind; ++k)
+    EXPECT_EQ(system.track(cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)), f.depth, 0.23 + k * 0.03).state,
+              TrackingState::Weak);
+  const double after_blind = 0.23 + blind * 0.03;
+  EXPECT_EQ(system.track(g.rgb, g.depth, after_blind).state, TrackingState::Ok);
+  EXPECT_EQ(system.stats().lost_events, 0);
+  EXPECT_EQ(system.stats().frames_weak, 3u + blind);
+  // Black for longer than that: lost, and found again by relocalisation when the images return (the frame after
+  // the short stretch may have been relocalised already: weak tracking asks relocalisation first).
   const int relocalisations = system.stats().relocalisations;
-  const int black = settings.tracking.weak_max_frames + 2;
-  for (int k = 0; k < black; ++k) system.track(cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)), f.depth, 0.3 + k * 0.03);
+  const int black = settings.tracking.weak_max_blind_frames + settings.tracking.weak_max_frames + 2;
+  const double start = after_blind + 0.03;
+  for (int k = 0; k < black; ++k) system.track(cv::Mat(480, 640, CV_8UC3, cv::Scalar(0)), f.depth, start + k * 0.03);
   EXPECT_EQ(system.stats().lost_events, 1);
   const RgbdFrame h = ds.load(2);
-  EXPECT_EQ(system.track(h.rgb, h.depth, 0.3 + black * 0.03).state, TrackingState::Ok);
+  EXPECT_EQ(system.track(h.rgb, h.depth, start + black * 0.03).state, TrackingState::Ok);
   EXPECT_EQ(system.stats().relocalisations, relocalisations + 1);
 }
 

@@ -131,6 +131,10 @@ struct TrackingSettings {
   // weak_min_inliers inliers, else the motion model's, for at most weak_max_frames frames (1 s at 30 Hz) in a row.
   int weak_min_inliers = 12;
   int weak_max_frames = 30;
+  // A blind frame (fewer keypoints than min_local_map_inliers: a person right in front of the lens, a covered or
+  // black image) neither confirms nor contradicts the prediction: weak tracking goes on through blind frames for up
+  // to weak_max_blind_frames in a row, without using up weak_max_frames.
+  int weak_max_blind_frames = 90;
   // A frame this much later than the last tracked one (dropped frames, a covered camera, a kidnap) may show the camera
   // anywhere: no motion model, and relocalisation goes first, as in weak tracking. 0: never (the default, chosen on
   // the kidnap trials: 0.5 s fixed one trial and broke two, docs/slam.md "Kidnapped camera").

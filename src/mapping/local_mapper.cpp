@@ -290,7 +290,9 @@ void LocalMapper::createNewPoints(const KeyFramePtr& kf) {
     if (nb->isBad()) continue;
     const Eigen::Isometry3d T2 = nb->pose();
     const Eigen::Vector3d c2 = T2.inverse().translation();
-    if ((c2 - c1).norm() < 0.01) continue;  // no baseline: depth already gave these points
+    // Keyframes nearer than the virtual stereo baseline (ORB-SLAM2's mb): depth already gave the close points, and
+    // the far ones' rays are too nearly parallel to triangulate (a keyframe per frame, a far wall beyond range).
+    if ((c2 - c1).norm() < s.bf / s.camera.fx) continue;
     for (auto [i, j] : matchForTriangulation(*kf, *nb)) {
       const cv::KeyPoint &k1 = kf->keys[i], &k2 = nb->keys[j];
       const Eigen::Vector3d r1 = T1.linear().transpose() * s.camera.backProject(k1.pt.x, k1.pt.y, 1.0).normalized();

@@ -60,6 +60,9 @@ std::vector<Setting> declare() {
               "weak tracking keeps the frame's own pose with at least this many inliers, else the motion model's"),
       integer("tracking", "weak_max_frames", ILSLAM_FIELD(tracking.weak_max_frames), 0, kMany, "frames",
               "weak tracking lasts at most this many frames in a row, then tracking is lost (0: no weak state)"),
+      integer(
+          "tracking", "weak_max_blind_frames", ILSLAM_FIELD(tracking.weak_max_blind_frames), 0, kMany, "frames",
+          "... and goes on through up to this many blind frames (fewer keypoints than min_local_map_inliers) besides"),
       real("tracking", "relocalise_after_gap_s", ILSLAM_FIELD(tracking.relocalise_after_gap_s), closed(0, 3600), "s",
            "a frame this much later than the last tracked one relocalises first, without the motion model (0: never)"),
       boolean("tracking", "new_map_on_loss", ILSLAM_FIELD(tracking.new_map_on_loss),

@@ -193,9 +193,13 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
     unmapped_frames_ = !matched && had_track && canStartMap(f) ? unmapped_frames_ + 1 : 0;
     const bool unmapped = settings_.new_map_on_loss && settings_.new_map_after_unmapped_frames > 0 &&
                           unmapped_frames_ >= settings_.new_map_after_unmapped_frames;
-    weak = !ok && had_track && last_ && weak_frames_ < settings_.weak_max_frames && !unmapped;
+    const bool blind = static_cast<int>(f.size()) < settings_.min_local_map_inliers;
+    blind_frames_ = blind ? blind_frames_ + 1 : 0;
+    const bool within_blind = blind && blind_frames_ <= settings_.weak_max_blind_frames;
+    weak = !ok && had_track && last_ && settings_.weak_max_frames > 0 &&
+           (weak_frames_ < settings_.weak_max_frames || within_blind) && !unmapped;
     if (weak) {
-      ++weak_frames_;
+      if (!within_blind) ++weak_frames_;
       const bool own_pose = matched && !r.relocalised && r.inliers >= settings_.weak_min_inliers;
       predicted = !own_pose;
       if (!own_pose) {
@@ -212,7 +216,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
       if (state_ == TrackingState::Ok) ++weak_events_;
     }
     if (ok) {
-      weak_frames_ = 0;
+      weak_frames_ = blind_frames_ = 0;
       // A velocity only between consecutive frames: after a loss the last tracked frame is an older one.
       if (last_ && last_->id + 1 == f.id) velocity_ = f.T_cw * last_->T_cw.inverse();
       else velocity_.reset();
@@ -330,7 +334,7 @@ bool Tracker::startNewMap(Frame& f) {
   if (!initialize(f, last_->T_cw, id)) return false;
   map_.newMapId();
   ++maps_started_;
-  weak_frames_ = unmapped_frames_ = 0;
+  weak_frames_ = blind_frames_ = unmapped_frames_ = 0;
   spdlog::info("frame {} ({:.3f} s): tracking lost, map {} started", f.id, f.timestamp, id);
   return true;
 }

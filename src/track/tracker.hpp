@@ -128,6 +128,7 @@ class Tracker {
   Eigen::Isometry3d last_T_c_ref_ = Eigen::Isometry3d::Identity();  // the last frame relative to its reference
   int lost_events_ = 0, relocalisations_ = 0, weak_events_ = 0, maps_started_ = 0;
   int weak_frames_ = 0;      // consecutive weak frames up to the current one
+  int blind_frames_ = 0;     // consecutive blind frames (too few keypoints to track) up to the current one
   int unmapped_frames_ = 0;  // consecutive frames that could start a map but neither tracked nor relocalised
   int point_line_run_ = 0;   // consecutive Point-Line frames up to the current one
   void cullDynamicPoints(Frame& f);

@@ -198,6 +198,7 @@ std::vector<std::pair<std::size_t, std::size_t>> matchForTriangulation(const Key
   std::vector<std::pair<std::size_t, std::size_t>> out;
   std::vector<int> taken(b.size(), INT_MAX);
   std::vector<int> owner(b.size(), -1);
+  std::vector<std::pair<int, std::size_t>> along;  // (distance, keypoint) of the candidates on the epipolar line
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (pa[i]) continue;
     const Eigen::Vector3d xa(a.keys[i].pt.x, a.keys[i].pt.y, 1.0);
@@ -206,21 +207,22 @@ std::vector<std::pair<std::size_t, std::size_t>> matchForTriangulation(const Key
     const uint8_t* d = a.descriptors.ptr(static_cast<int>(i));
     int best = kMatchThresholdLow + 1;
     int best_j = -1;
-    std::vector<std::pair<int, std::size_t>> along;  // (distance, keypoint) of the candidates on the epipolar line
+    const bool without_depth = a.depth[i] <= 0;  // only such matches are compared with the line's other candidates
+    along.clear();
     for (std::size_t j = 0; j < b.size(); ++j) {
       if (pb[j]) continue;
       if (std::abs(b.keys[j].octave - a.keys[i].octave) > 1) continue;
       const double dist_line = std::abs(line.dot(Eigen::Vector3d(b.keys[j].pt.x, b.keys[j].pt.y, 1.0))) / norm;
       if (dist_line * dist_line > 3.84 * b.sensor->sigma2[b.keys[j].octave]) continue;
       const int dist = descriptorDistance(d, b.descriptors.ptr(static_cast<int>(j)));
-      along.emplace_back(dist, j);
+      if (without_depth) along.emplace_back(dist, j);
       if (dist < best) best = dist, best_j = static_cast<int>(j);
     }
     if (best_j < 0 || best >= taken[best_j]) continue;
     // Without depth on either side nothing else checks the match: on a repeated texture (ceiling tiles, carpet) a
     // copy further along the epipolar line triangulates to a consistent but wrong depth, and many such points bias
     // the camera's translation. Such a match must be clearly better than any other candidate on the line.
-    if (a.depth[i] <= 0 && b.depth[best_j] <= 0) {
+    if (without_depth && b.depth[best_j] <= 0) {
       int second = INT_MAX;
       for (auto [dist, j] : along) {
         const cv::Point2f dp = b.keys[j].pt - b.keys[best_j].pt;

@@ -36,6 +36,7 @@ tracking:
   weak_min_inliers: 12
   weak_max_frames: 30
   weak_max_blind_frames: 90
+  far_points_below_inliers: 100
   relocalise_after_gap_s: 0
   new_map_on_loss: true
   new_map_after_unmapped_frames: 5

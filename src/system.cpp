@@ -301,6 +301,7 @@ TrackOutput SystemImpl::track(const cv::Mat& bgr, const cv::Mat& depth, double t
   out.keyframe = r.keyframe;
   out.inliers = r.inliers;
   out.line_inliers = r.line_inliers;
+  out.far_inliers = r.far_inliers;
   if (settings_.collect_removal_details && r.line_inliers > 0) {
     // Kept lines matched to the map (or the last frame) are drawn as matched.
     std::size_t k = 0;

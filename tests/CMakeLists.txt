@@ -29,6 +29,7 @@ add_executable(ilslam_tests
   test_bench.cpp
   test_method_presets.cpp
   test_map_file.cpp
+  test_hard_tracking.cpp
   helpers/temp_dir.cpp
 )
 target_include_directories(ilslam_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})

@@ -94,6 +94,11 @@ TEST(SlamMaths, ResidualJacobiansMatchNumericDifferentiation) {
   const Eigen::Vector3d pw(point[0], point[1], point[2]);
   compare(P3::create(pw, obs, 0.8, k),
           new ceres::NumericDiffCostFunction<P3, ceres::CENTRAL, 3, 6>(new P3(pw, obs, 0.8, k)), {pose}, 3);
+  const Eigen::Vector3d direction = pw.normalized();
+  compare(DirectionResidual::create(direction, obs.head<2>(), 0.8, k),
+          new ceres::NumericDiffCostFunction<DirectionResidual, ceres::CENTRAL, 2, 6>(
+              new DirectionResidual(direction, obs.head<2>(), 0.8, k)),
+          {pose}, 2);
 }
 
 TEST(PoseOptimizer, RecoversAKnownPoseWithThirtyPercentOutliers) {
@@ -136,6 +141,58 @@ TEST(PoseOptimizer, RecoversAKnownPoseWithThirtyPercentOutliers) {
 // A plain wall seen head-on is the weak case of pose estimation: sideways translation and yaw move its image
 // almost alike. The depth residual in disparity with the sensor's sigma tells them apart (the wall's depth changes
 // with yaw); ORB-SLAM's u_right residual at the keypoint's sigma barely does.
+// Tracking's far points (keypoints without depth, e.g. the view through a window) constrain rotation only: with 20
+// map points besides, rotation comes out right from a 3 degree error; with far points alone, the translation is left
+// exactly where it started (a point 1 km away would still pull it a little).
+TEST(PoseOptimizer, FarPointsMeasureRotationAndLeaveTranslationAlone) {
+  const SensorModel s = testSensor();
+  const Eigen::Isometry3d T_true = somePose();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ux(-1.5, 1.5), uz(1.0, 3.0);
+  std::normal_distribution<double> noise(0, 0.5);
+  std::vector<cv::KeyPoint> keys;
+  std::vector<float> depth;
+  std::vector<Eigen::Vector3d> world;
+  std::vector<char> far;
+  while (keys.size() < 320) {
+    const bool is_far = keys.size() >= 20;
+    // Far: a view 60 m away (through a window): no depth, and not at the 1 km the far point assumes.
+    const Eigen::Vector3d pc =
+        is_far ? Eigen::Vector3d(40 * ux(rng), 28 * ux(rng), 60.0) : Eigen::Vector3d(ux(rng), 0.7 * ux(rng), uz(rng));
+    const Eigen::Vector2d uv = s.camera.project(pc);
+    if (!s.inImage(uv.x(), uv.y())) continue;
+    keys.emplace_back(static_cast<float>(uv.x() + noise(rng)), static_cast<float>(uv.y() + noise(rng)), 31.f);
+    depth.push_back(is_far ? 0.f : static_cast<float>(pc.z()));
+    // A far point as tracking makes it: 1 km along the keypoint's ray from the (true) camera centre.
+    world.push_back(T_true.inverse() * (is_far ? Eigen::Vector3d(pc.normalized() * 1000.0) : pc));
+    far.push_back(is_far);
+  }
+  auto solve = [&](bool with_map_points, Eigen::Isometry3d& start) {
+    Frame f(0, 0.0, keys, cv::Mat::zeros(static_cast<int>(keys.size()), 32, CV_8U), depth, &s);
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (far[i]) f.points[i] = MapPoint::farPoint(world[i], cv::Mat::zeros(1, 32, CV_8U));
+      else if (with_map_points) f.points[i] = std::make_shared<MapPoint>(i, world[i], nullptr);
+    }
+    start = T_true;
+    start.translation() += Eigen::Vector3d(0.04, -0.03, 0.05);
+    start.linear() =
+        Eigen::AngleAxisd(0.05, Eigen::Vector3d(0.3, 1, 0.2).normalized()).toRotationMatrix() * start.linear();
+    f.T_cw = start;
+    optimizePose(f);
+    int far_inliers = 0;
+    for (std::size_t i = 0; i < keys.size(); ++i) far_inliers += far[i] && !f.outlier[i];
+    EXPECT_GE(far_inliers, 280);
+    return f.T_cw;
+  };
+  Eigen::Isometry3d start;
+  const Eigen::Isometry3d both = solve(true, start);
+  EXPECT_LT(Eigen::AngleAxisd(both.linear() * T_true.linear().transpose()).angle(), 0.0005);
+  EXPECT_LT((both.inverse().translation() - T_true.inverse().translation()).norm(), 0.01);
+  const Eigen::Isometry3d far_only = solve(false, start);
+  EXPECT_LT(Eigen::AngleAxisd(far_only.linear() * T_true.linear().transpose()).angle(), 0.0005);
+  EXPECT_LT((far_only.translation() - start.translation()).norm(), 1e-9);
+}
+
 TEST(PoseOptimizer, DisparityDepthResidualResolvesTranslationVersusYawOnAWall) {
   SensorModel s = testSensor();
   const Eigen::Isometry3d T_true = Eigen::Isometry3d::Identity();

@@ -14,15 +14,15 @@ namespace fs = std::filesystem;
 
 const char* FrameLog::header() {
   return "timestamp,state,keyframe,mode,q,keypoints,removed_regions,removed_epipolar,removed_reprojection,inliers,"
-         "line_inliers,lines,extraction_ms,tracking_ms,mapping_ms,detector_ms,lines_ms,frame_ms";
+         "line_inliers,far_inliers,lines,extraction_ms,tracking_ms,mapping_ms,detector_ms,lines_ms,frame_ms";
 }
 
 void FrameLog::add(double timestamp, const TrackOutput& o, double frame_ms) {
-  rows_.push_back(fmt::format("{:.6f},{},{},{},{:.4f},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}",
-                              timestamp, toString(o.state), o.keyframe ? 1 : 0, toString(o.mode), o.quality.score,
-                              o.keypoints, o.removed_by_regions, o.removed_by_epipolar, o.removed_by_reprojection,
-                              o.inliers, o.line_inliers, o.lines_extracted, o.extraction_ms, o.tracking_ms,
-                              o.mapping_ms, o.detection_ran ? o.detector_ms : 0.0, o.lines_ms, frame_ms));
+  rows_.push_back(fmt::format(
+      "{:.6f},{},{},{},{:.4f},{},{},{},{},{},{},{},{},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f},{:.3f}", timestamp,
+      toString(o.state), o.keyframe ? 1 : 0, toString(o.mode), o.quality.score, o.keypoints, o.removed_by_regions,
+      o.removed_by_epipolar, o.removed_by_reprojection, o.inliers, o.line_inliers, o.far_inliers, o.lines_extracted,
+      o.extraction_ms, o.tracking_ms, o.mapping_ms, o.detection_ran ? o.detector_ms : 0.0, o.lines_ms, frame_ms));
 }
 
 void FrameLog::write(const fs::path& file) const {

@@ -12,7 +12,7 @@
 namespace ilslam::cli {
 
 // One row per tracked frame: timestamp, state, keyframe, mode, q, keypoints, removed_regions, removed_epipolar,
-// removed_reprojection, inliers, line_inliers, lines, extraction_ms, tracking_ms, mapping_ms, detector_ms,
+// removed_reprojection, inliers, line_inliers, far_inliers, lines, extraction_ms, tracking_ms, mapping_ms, detector_ms,
 // lines_ms, frame_ms.
 class FrameLog {
  public:

@@ -135,6 +135,11 @@ struct TrackingSettings {
   // black image) neither confirms nor contradicts the prediction: weak tracking goes on through blind frames for up
   // to weak_max_blind_frames in a row, without using up weak_max_frames.
   int weak_max_blind_frames = 90;
+  // Keypoints without depth (a view through a window, a wall beyond the sensor's range) give no map points until
+  // local mapping triangulates them, which a turn in place never does. While the last frame tracked fewer map points
+  // than this, its keypoints without depth become temporary points at infinity: matched in the next frame they
+  // measure its rotation (translation stays the map points' and the motion model's). 0: never.
+  int far_points_below_inliers = 100;
   // A frame this much later than the last tracked one (dropped frames, a covered camera, a kidnap) may show the camera
   // anywhere: no motion model, and relocalisation goes first, as in weak tracking. 0: never (the default, chosen on
   // the kidnap trials: 0.5 s fixed one trial and broke two, docs/slam.md "Kidnapped camera").

@@ -52,6 +52,7 @@ struct TrackOutput {
   double lines_ms = 0;  // extraction, removal and depth of lines
   int lines_extracted = 0, lines_removed_by_regions = 0, lines_removed_by_epipolar = 0, lines_with_3d = 0;
   int line_inliers = 0;  // lines that took part in the final pose
+  int far_inliers = 0;   // points at infinity that took part in it (tracking.far_points_below_inliers)
   // With collect_removal_details: every extracted line (raw image endpoints) and its fate, the detections used and
   // the dynamic mask.
   std::vector<std::pair<cv::Point2f, cv::Point2f>> line_segments;

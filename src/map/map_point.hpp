@@ -46,6 +46,10 @@ class MapPoint {
   void updateDescriptor();
   void updateNormalAndDepth();
   cv::Mat descriptor() const;
+  // Tracking's temporary point at infinity (tracking.far_points_below_inliers): `position` lies far along the ray
+  // of the keypoint whose descriptor it takes; no keyframe observes it, and pose optimisation uses its direction only.
+  static std::shared_ptr<MapPoint> farPoint(const Eigen::Vector3d& position, const cv::Mat& descriptor);
+  bool isFar() const { return far_; }
   Eigen::Vector3d normal() const;
   double minDistance() const;
   double maxDistance() const;
@@ -83,6 +87,7 @@ class MapPoint {
   double min_distance_ = 0, max_distance_ = 0;
   int visible_ = 1, found_ = 1, dynamic_ = 0;
   bool bad_ = false;
+  bool far_ = false;
   cv::Vec3b colour_{128, 128, 128};
   std::shared_ptr<MapPoint> replaced_by_;
   KeyFrame* reference_;

@@ -97,6 +97,31 @@ struct PoseOnlyResidual {
   Intrinsics k;
 };
 
+// A point at infinity seen along a world direction (pose-only): only the pose's rotation moves its image, so it
+// measures rotation and leaves translation to the other residuals.
+struct DirectionResidual {
+  DirectionResidual(const Eigen::Vector3d& direction, const Eigen::Vector2d& obs, double inv_sigma, const Intrinsics& k)
+      : direction(direction), obs(obs), inv_sigma(inv_sigma), k(k) {}
+  template <typename T>
+  bool operator()(const T* pose, T* r) const {
+    const T d[3] = {T(direction[0]), T(direction[1]), T(direction[2])};
+    T pc[3];
+    ceres::AngleAxisRotatePoint(pose, d, pc);
+    r[0] = (T(k.fx) * pc[0] / pc[2] + T(k.cx) - T(obs[0])) * T(inv_sigma);
+    r[1] = (T(k.fy) * pc[1] / pc[2] + T(k.cy) - T(obs[1])) * T(inv_sigma);
+    return true;
+  }
+  static ceres::CostFunction* create(const Eigen::Vector3d& direction, const Eigen::Vector2d& obs, double inv_sigma,
+                                     const Intrinsics& k) {
+    return new ceres::AutoDiffCostFunction<DirectionResidual, 2, 6>(
+        new DirectionResidual(direction, obs, inv_sigma, k));
+  }
+  Eigen::Vector3d direction;
+  Eigen::Vector2d obs;
+  double inv_sigma;
+  Intrinsics k;
+};
+
 // Chi-square gates at 95 % (ORB-SLAM): 2 dof 5.991, 3 dof 7.815.
 inline double chi2Gate(int dims) { return dims == 2 ? 5.991 : 7.815; }
 

@@ -63,6 +63,9 @@ std::vector<Setting> declare() {
       integer(
           "tracking", "weak_max_blind_frames", ILSLAM_FIELD(tracking.weak_max_blind_frames), 0, kMany, "frames",
           "... and goes on through up to this many blind frames (fewer keypoints than min_local_map_inliers) besides"),
+      integer("tracking", "far_points_below_inliers", ILSLAM_FIELD(tracking.far_points_below_inliers), 0, kMany, "",
+              "while the last frame tracked fewer map points, its keypoints without depth are matched as points at "
+              "infinity (rotation only; 0: never)"),
       real("tracking", "relocalise_after_gap_s", ILSLAM_FIELD(tracking.relocalise_after_gap_s), closed(0, 3600), "s",
            "a frame this much later than the last tracked one relocalises first, without the motion model (0: never)"),
       boolean("tracking", "new_map_on_loss", ILSLAM_FIELD(tracking.new_map_on_loss),

@@ -31,6 +31,9 @@ constexpr int kMotionModelWideFactor = 2;
 constexpr int kMotionModelMinMatches = 20;
 // Matches left after the optimisation for the motion model to succeed: ORB-SLAM2's nmatchesMap >= 10.
 constexpr int kMotionModelMinInliers = 10;
+// Search radius factor for the local map's points when the last frame passed on too few matches (a predicted pose
+// after frames that people filled): the prediction is older than one frame, hence wider than the local map's 3.
+constexpr double kPredictedLocalMapRadius = 5.0;
 
 // Reference keyframe (its points by descriptor, from the last frame's pose).
 // Nearest-neighbour ratio test: ORB-SLAM2's TrackReferenceKeyFrame matcher (0.7).
@@ -86,6 +89,10 @@ constexpr int kMaxTrackedLines = 15;
 constexpr int kMinNewLines = 20;
 // A keyframe needs more inliers (points and lines) than this: ORB-SLAM2's mnMatchesInliers > 15.
 constexpr int kKeyFrameInliersAbove = 15;
+// Far points (tracking.far_points_below_inliers) sit this far along their keypoint's ray: at 1 km a metre of
+// translation moves one by half a pixel, so they measure rotation only.
+constexpr double kFarPointDistance = 1000.0;
+
 // While local mapping is busy, a keyframe only while fewer than this many wait for it: ORB-SLAM2's
 // KeyframesInQueue() < 3.
 constexpr std::size_t kMaxQueuedForKeyFrame = 3;
@@ -157,6 +164,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   Frame& f = *frame;
   Result r;
   bool ok = false, weak = false, predicted = false;
+  far_inliers_ = 0;
   point_line_run_ = f.mode == FeatureMode::PointLine ? point_line_run_ + 1 : 0;
   if (state_ == TrackingState::NotInitialized) {
     ok = initialize(f);
@@ -206,6 +214,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
         f.T_cw = velocity_ ? *velocity_ * last_->T_cw : last_->T_cw;
         std::fill(f.points.begin(), f.points.end(), nullptr);
         std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
+        far_inliers_ = 0;
       } else if (last_->id + 1 == f.id) {
         velocity_ = f.T_cw * last_->T_cw.inverse();
       }
@@ -271,6 +280,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   if (ok) interpolatePredictedRecords();
   spdlog::debug("frame {} ({:.3f}) {}: {} keypoints, {} lines, {} inliers ({} lines){}", f.id, f.timestamp,
                 toString(f.mode), f.size(), f.lines.size(), r.inliers, r.line_inliers, r.keyframe ? ", keyframe" : "");
+  r.far_inliers = far_inliers_;
   r.state = state_;
   r.T_cw = f.T_cw;
   if (rec.tracked) {
@@ -314,6 +324,26 @@ void Tracker::updateLastFrame() {
   // Local BA (or a loop correction) may have moved the reference keyframe since: the last frame moves with it, as
   // its trajectory entry does, so that the motion model predicts from where the map now puts it.
   if (last_->reference) last_->T_cw = last_T_c_ref_ * resolvedPose(last_->reference.get());
+  addFarPoints(*last_);
+}
+
+void Tracker::addFarPoints(Frame& last) const {
+  int tracked = 0;
+  for (std::size_t i = 0; i < last.size(); ++i)
+    tracked += last.points[i] && !last.outlier[i] && last.points[i]->observationCount() > 0;
+  const bool wanted = tracked < settings_.far_points_below_inliers;
+  const Eigen::Isometry3d T_wc = last.T_cw.inverse();
+  for (std::size_t i = 0; i < last.size(); ++i) {
+    MapPointPtr& p = last.points[i];
+    if (p && p->isFar() && !wanted) p = nullptr;  // a far point carried from an earlier frame
+    if (!wanted || p || last.depth[i] > 0) continue;
+    // A far point carried on from frame to frame keeps its first direction: rotation does not drift while it is seen.
+    const cv::KeyPoint& k = last.keys[i];
+    p = MapPoint::farPoint(
+        T_wc * (last.sensor->camera.backProject(k.pt.x, k.pt.y, 1.0).normalized() * kFarPointDistance),
+        last.descriptors.row(static_cast<int>(i)));
+    last.outlier[i] = 0;
+  }
 }
 
 void Tracker::createPointFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t i) {
@@ -365,16 +395,19 @@ bool Tracker::initialize(Frame& f, const Eigen::Isometry3d& T_cw, int map_id) {
 }
 
 int Tracker::discardOutliers(Frame& f) {
-  int kept = 0;
+  int kept = 0, far = 0;
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (!f.points[i]) continue;
     if (f.outlier[i]) {
       f.points[i] = nullptr;
       f.outlier[i] = 0;
+    } else if (f.points[i]->isFar()) {
+      ++far;
     } else if (f.points[i]->observationCount() > 0) {
       ++kept;
     }
   }
+  far_inliers_ = far;
   for (std::size_t i = 0; i < f.lines.size(); ++i) {
     if (!f.line_matches[i]) continue;
     if (f.line_outlier[i]) {
@@ -417,6 +450,17 @@ bool Tracker::trackWithMotionModel(Frame& f) {
     std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
     n = matchByProjection(f, *last_, kMotionModelWideFactor * kMotionModelRadiusPx) +
         matchLines(f, last_lines, kMotionModelWideFactor * line_settings_.window_px);
+  }
+  if (n < kMotionModelMinMatches && !local_points_.empty()) {
+    // The last frame passed on (almost) no matches: its pose was predicted (people filled the view) or it tracked
+    // too little. The local map's points, searched around the predicted pose, are what the frame can still find.
+    std::fill(f.points.begin(), f.points.end(), nullptr);
+    std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
+    std::vector<MapPointPtr> candidates;
+    for (const auto& p : local_points_)
+      if (!p->isBad() && !MapPoint::onMovingObject(*p)) candidates.push_back(p);
+    n = matchByProjection(f, candidates, kPredictedLocalMapRadius) +
+        matchLines(f, local_lines_, kMotionModelWideFactor * line_settings_.window_px);
   }
   if (n < kMotionModelMinMatches) return false;
   optimizePose(f, line_optimisation_);
@@ -534,11 +578,13 @@ int Tracker::trackLocalMap(Frame& f) {
   }
   optimizePose(f, line_optimisation_);
   int inliers = 0;
+  far_inliers_ = 0;
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (!f.points[i]) continue;
     if (!f.outlier[i]) {
       f.points[i]->increaseFound();
-      if (f.points[i]->observationCount() > 0) ++inliers;
+      if (f.points[i]->isFar()) ++far_inliers_;
+      else if (f.points[i]->observationCount() > 0) ++inliers;
     }
   }
   for (std::size_t i = 0; i < f.lines.size(); ++i) {
@@ -593,7 +639,7 @@ void Tracker::createKeyFrame(Frame& f) {
   auto kf = std::make_shared<KeyFrame>(map_.nextKeyFrameId(), f);
   kf->setMapId(reference_ ? reference_->mapId() : 0);  // the map tracking is in (relocalisation may have changed it)
   for (std::size_t i = 0; i < f.size(); ++i)
-    if (f.points[i] && !f.outlier[i]) kf->addMapPoint(f.points[i], i);
+    if (f.points[i] && !f.outlier[i] && f.points[i]->observationCount() > 0) kf->addMapPoint(f.points[i], i);
   // New points from depth, nearest first: all close ones, and at least `close_points_created` in any case.
   std::vector<std::pair<float, std::size_t>> by_depth;
   for (std::size_t i = 0; i < f.size(); ++i)

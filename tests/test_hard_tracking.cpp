@@ -41,7 +41,8 @@ struct Tracked {
   long long keypoints = 0, removed = 0;
 };
 
-// Deterministic run with the sim's boxes and the shipped vocabulary; ATE over the run and its mean error per second of the sequence.
+// Deterministic run with the sim's boxes and the shipped vocabulary; ATE over the run and its mean error per second of
+// the sequence.
 Tracked track(const fs::path& seq) {
   const auto ds = TumDataset::open(seq);
   const auto detections = DetectionsFile::read(seq / "detections.txt");
@@ -80,12 +81,13 @@ TEST(HardTracking, ACloseWalkerFillingTheViewLeavesNoFrameWithoutAPose) {
   test::TempDir dir;
   renderHard("close_walkers", 8.0, dir.path());  // boxes over 60 % of the image for about a second
   const Tracked t = track(dir.path());
-  std::printf("close_walkers 8 s: %zu of %zu frames posed, %zu lost events, ATE %.1f mm, seconds: median %.1f mm, "
-              "worst %.1f mm\n",
-              t.posed, t.frames, t.lost_events, 1e3 * t.ate, 1e3 * t.median_second, 1e3 * t.worst_second);
+  std::printf(
+      "close_walkers 8 s: %zu of %zu frames posed, %zu lost events, ATE %.1f mm, seconds: median %.1f mm, "
+      "worst %.1f mm\n",
+      t.posed, t.frames, t.lost_events, 1e3 * t.ate, 1e3 * t.median_second, 1e3 * t.worst_second);
   EXPECT_EQ(t.posed, t.frames - 1);  // all but the first: the map starts on the second frame
   EXPECT_EQ(t.lost_events, 0u);
-  EXPECT_LT(t.ate, 0.008);                          // measured 5.3 mm
+  EXPECT_LT(t.ate, 0.008);                         // measured 5.3 mm
   EXPECT_LT(t.worst_second, 3 * t.median_second);  // no stretch that drifts away (issue 17's bar)
 }
 
@@ -94,9 +96,10 @@ TEST(HardTracking, PeopleInViewFromTheFirstFrameStayOutOfTheMap) {
   test::TempDir dir;
   renderHard("people_at_start", 6.0, dir.path());  // three walkers, a third of the first frame
   const Tracked t = track(dir.path());
-  std::printf("people_at_start 6 s: %zu of %zu frames posed, %zu lost events, ATE %.1f mm, seconds: median %.1f mm, "
-              "worst %.1f mm\n",
-              t.posed, t.frames, t.lost_events, 1e3 * t.ate, 1e3 * t.median_second, 1e3 * t.worst_second);
+  std::printf(
+      "people_at_start 6 s: %zu of %zu frames posed, %zu lost events, ATE %.1f mm, seconds: median %.1f mm, "
+      "worst %.1f mm\n",
+      t.posed, t.frames, t.lost_events, 1e3 * t.ate, 1e3 * t.median_second, 1e3 * t.worst_second);
   EXPECT_EQ(t.posed, t.frames - 1);
   EXPECT_EQ(t.lost_events, 0u);
   EXPECT_LT(t.ate, 0.020);  // measured 16.5 mm (172 mm before far points and the local-map fallback)

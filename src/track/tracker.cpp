@@ -164,7 +164,6 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   Frame& f = *frame;
   Result r;
   bool ok = false, weak = false, predicted = false;
-  far_inliers_ = 0;
   point_line_run_ = f.mode == FeatureMode::PointLine ? point_line_run_ + 1 : 0;
   if (state_ == TrackingState::NotInitialized) {
     ok = initialize(f);
@@ -214,7 +213,6 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
         f.T_cw = velocity_ ? *velocity_ * last_->T_cw : last_->T_cw;
         std::fill(f.points.begin(), f.points.end(), nullptr);
         std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
-        far_inliers_ = 0;
       } else if (last_->id + 1 == f.id) {
         velocity_ = f.T_cw * last_->T_cw.inverse();
       }
@@ -280,7 +278,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   if (ok) interpolatePredictedRecords();
   spdlog::debug("frame {} ({:.3f}) {}: {} keypoints, {} lines, {} inliers ({} lines){}", f.id, f.timestamp,
                 toString(f.mode), f.size(), f.lines.size(), r.inliers, r.line_inliers, r.keyframe ? ", keyframe" : "");
-  r.far_inliers = far_inliers_;
+  for (std::size_t i = 0; i < f.size(); ++i) r.far_inliers += f.points[i] && f.points[i]->isFar() && !f.outlier[i];
   r.state = state_;
   r.T_cw = f.T_cw;
   if (rec.tracked) {
@@ -395,19 +393,16 @@ bool Tracker::initialize(Frame& f, const Eigen::Isometry3d& T_cw, int map_id) {
 }
 
 int Tracker::discardOutliers(Frame& f) {
-  int kept = 0, far = 0;
+  int kept = 0;
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (!f.points[i]) continue;
     if (f.outlier[i]) {
       f.points[i] = nullptr;
       f.outlier[i] = 0;
-    } else if (f.points[i]->isFar()) {
-      ++far;
-    } else if (f.points[i]->observationCount() > 0) {
+    } else if (f.points[i]->observationCount() > 0) {  // not a far point
       ++kept;
     }
   }
-  far_inliers_ = far;
   for (std::size_t i = 0; i < f.lines.size(); ++i) {
     if (!f.line_matches[i]) continue;
     if (f.line_outlier[i]) {
@@ -458,7 +453,7 @@ bool Tracker::trackWithMotionModel(Frame& f) {
     std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
     std::vector<MapPointPtr> candidates;
     for (const auto& p : local_points_)
-      if (!p->isBad() && !MapPoint::onMovingObject(*p)) candidates.push_back(p);
+      if (!MapPoint::onMovingObject(*p)) candidates.push_back(p);
     n = matchByProjection(f, candidates, kPredictedLocalMapRadius) +
         matchLines(f, local_lines_, kMotionModelWideFactor * line_settings_.window_px);
   }
@@ -578,13 +573,11 @@ int Tracker::trackLocalMap(Frame& f) {
   }
   optimizePose(f, line_optimisation_);
   int inliers = 0;
-  far_inliers_ = 0;
   for (std::size_t i = 0; i < f.size(); ++i) {
     if (!f.points[i]) continue;
     if (!f.outlier[i]) {
       f.points[i]->increaseFound();
-      if (f.points[i]->isFar()) ++far_inliers_;
-      else if (f.points[i]->observationCount() > 0) ++inliers;
+      if (f.points[i]->observationCount() > 0) ++inliers;  // not a far point
     }
   }
   for (std::size_t i = 0; i < f.lines.size(); ++i) {
@@ -639,7 +632,7 @@ void Tracker::createKeyFrame(Frame& f) {
   auto kf = std::make_shared<KeyFrame>(map_.nextKeyFrameId(), f);
   kf->setMapId(reference_ ? reference_->mapId() : 0);  // the map tracking is in (relocalisation may have changed it)
   for (std::size_t i = 0; i < f.size(); ++i)
-    if (f.points[i] && !f.outlier[i] && f.points[i]->observationCount() > 0) kf->addMapPoint(f.points[i], i);
+    if (f.points[i] && !f.outlier[i] && !f.points[i]->isFar()) kf->addMapPoint(f.points[i], i);
   // New points from depth, nearest first: all close ones, and at least `close_points_created` in any case.
   std::vector<std::pair<float, std::size_t>> by_depth;
   for (std::size_t i = 0; i < f.size(); ++i)

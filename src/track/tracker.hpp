@@ -101,7 +101,7 @@ class Tracker {
   void createKeyFrame(Frame& f);
   // A map point at keypoint i's depth, observed by kf and matched to the frame.
   void createPointFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t i);
-  int discardOutliers(Frame& f);  // map points and lines kept; far points kept go to far_inliers_
+  int discardOutliers(Frame& f);  // map points and lines kept (far points stay, uncounted)
   // Temporary points at infinity for the last frame's keypoints without depth (tracking.far_points_below_inliers).
   void addFarPoints(Frame& last) const;
   // Lines of the last frame as projection candidates: its map lines, else lines made from its own depth
@@ -132,7 +132,6 @@ class Tracker {
   int lost_events_ = 0, relocalisations_ = 0, weak_events_ = 0, maps_started_ = 0;
   int weak_frames_ = 0;      // consecutive weak frames up to the current one
   int blind_frames_ = 0;     // consecutive blind frames (too few keypoints to track) up to the current one
-  int far_inliers_ = 0;      // far points the current frame's last pose optimisation kept
   int unmapped_frames_ = 0;  // consecutive frames that could start a map but neither tracked nor relocalised
   int point_line_run_ = 0;   // consecutive Point-Line frames up to the current one
   void cullDynamicPoints(Frame& f);

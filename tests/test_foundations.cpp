@@ -80,6 +80,31 @@ TEST(Foundations, LastFrameFollowsItsReferenceKeyFrameWhenTheMapIsCorrected) {
   EXPECT_LT(rig.tracker.velocity()->translation().norm(), 0.03);
 }
 
+TEST(Foundations, AVelocityIsMeasuredOnlyBetweenTwoMeasuredPoses) {
+  TrackerRig rig;
+  std::uint64_t id = 0;
+  for (std::size_t i = 0; i < 4; ++i) {
+    ASSERT_EQ(rig.tracker.track(rig.frame(i, id++)).state, TrackingState::Ok);
+    rig.mapper.processQueued();
+  }
+  ASSERT_TRUE(rig.tracker.velocity().has_value());
+  // A person right in front of the lens: blind frames, whose poses the motion model predicts.
+  const RgbdFrame blind = rig.ds.load(4);
+  for (int k = 0; k < 5; ++k) {
+    auto f = std::make_unique<Frame>(id++, blind.timestamp + 0.03 * k, cv::Mat(480, 640, CV_8U, cv::Scalar(0)),
+                                     blind.depth, cv::Mat(), rig.orb, &rig.sensor);
+    ASSERT_EQ(rig.tracker.track(std::move(f)).state, TrackingState::Weak);
+  }
+  // The first measured pose after them: the difference to the last prediction is the prediction's error, not a
+  // motion, so no velocity yet; the next measured frame gives one again.
+  ASSERT_EQ(rig.tracker.track(rig.frame(10, id++)).state, TrackingState::Ok);
+  EXPECT_FALSE(rig.tracker.velocity().has_value()) << "a velocity from a predicted pose";
+  rig.mapper.processQueued();
+  ASSERT_EQ(rig.tracker.track(rig.frame(11, id++)).state, TrackingState::Ok);
+  ASSERT_TRUE(rig.tracker.velocity().has_value());
+  EXPECT_LT(rig.tracker.velocity()->translation().norm(), 0.03);
+}
+
 TEST(Foundations, PointsOnMovingObjectsAreCulledByLocalMappingNotByTracking) {
   TrackerRig rig;
   ASSERT_EQ(rig.tracker.track(rig.frame(0, 0)).state, TrackingState::Ok);

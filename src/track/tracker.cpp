@@ -213,7 +213,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
         f.T_cw = velocity_ ? *velocity_ * last_->T_cw : last_->T_cw;
         std::fill(f.points.begin(), f.points.end(), nullptr);
         std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
-      } else if (last_->id + 1 == f.id) {
+      } else if (last_->id + 1 == f.id && last_measured_) {
         velocity_ = f.T_cw * last_->T_cw.inverse();
       }
       for (std::size_t i = 0; i < f.size(); ++i)
@@ -224,8 +224,10 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
     }
     if (ok) {
       weak_frames_ = blind_frames_ = 0;
-      // A velocity only between consecutive frames: after a loss the last tracked frame is an older one.
-      if (last_ && last_->id + 1 == f.id) velocity_ = f.T_cw * last_->T_cw.inverse();
+      // A velocity only between consecutive measured frames: after a loss the last tracked frame is an older one,
+      // and after a weak stretch its pose is a prediction, whose difference to this measured pose (a relocalisation
+      // after people blocked the view) is the prediction's error, not a motion.
+      if (last_ && last_->id + 1 == f.id && last_measured_) velocity_ = f.T_cw * last_->T_cw.inverse();
       else velocity_.reset();
       if (needKeyFrame(f, r.inliers)) {
         createKeyFrame(f);
@@ -283,6 +285,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   r.T_cw = f.T_cw;
   if (rec.tracked) {
     last_ = std::move(frame);
+    last_measured_ = !predicted;
     last_T_c_ref_ = rec.T_c_ref;
   }
   return r;

@@ -122,6 +122,7 @@ class Tracker {
   std::vector<MapLinePtr> local_lines_;
   TrackingState state_ = TrackingState::NotInitialized;
   std::unique_ptr<Frame> last_;
+  bool last_measured_ = false;  // last_'s pose came from matches, not from the motion model alone
   KeyFramePtr reference_;
   std::vector<KeyFrame*> local_keyframes_;
   std::vector<MapPointPtr> local_points_;

@@ -37,6 +37,9 @@ tracking:
   weak_max_frames: 30
   weak_max_blind_frames: 90
   far_points_below_inliers: 100
+  max_jump_m: 0.05
+  max_jump_deg: 3
+  predicted_velocity_decay_s: 1
   relocalise_after_gap_s: 0
   new_map_on_loss: true
   new_map_after_unmapped_frames: 5

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <future>
 #include <opencv2/imgproc.hpp>
 
@@ -32,8 +33,10 @@ struct TrackerRig {
   OrbExtractor orb;
   Map map;
   LocalMapper mapper{map, MappingSettings{}, false};
-  Tracker tracker{map, mapper, TrackingSettings{}};
+  Tracker tracker;
   TumDataset ds = TumDataset::open(staticSequence());
+
+  explicit TrackerRig(const TrackingSettings& settings = {}) : tracker(map, mapper, settings) {}
 
   std::unique_ptr<Frame> frame(std::size_t i, std::uint64_t id) {
     const RgbdFrame f = ds.load(i);
@@ -88,13 +91,22 @@ TEST(Foundations, AVelocityIsMeasuredOnlyBetweenTwoMeasuredPoses) {
     rig.mapper.processQueued();
   }
   ASSERT_TRUE(rig.tracker.velocity().has_value());
-  // A person right in front of the lens: blind frames, whose poses the motion model predicts.
+  const double speed = rig.tracker.velocity()->translation().norm();
+  ASSERT_GT(speed, 0.0);
+  // A person right in front of the lens: blind frames, whose poses the motion model predicts, its velocity decaying
+  // with time (tracking.predicted_velocity_decay_s): how the camera moves meanwhile is unknown.
   const RgbdFrame blind = rig.ds.load(4);
+  double last_blind = 0;
   for (int k = 0; k < 5; ++k) {
-    auto f = std::make_unique<Frame>(id++, blind.timestamp + 0.03 * k, cv::Mat(480, 640, CV_8U, cv::Scalar(0)),
-                                     blind.depth, cv::Mat(), rig.orb, &rig.sensor);
+    last_blind = blind.timestamp + 0.03 * k;
+    auto f = std::make_unique<Frame>(id++, last_blind, cv::Mat(480, 640, CV_8U, cv::Scalar(0)), blind.depth, cv::Mat(),
+                                     rig.orb, &rig.sensor);
     ASSERT_EQ(rig.tracker.track(std::move(f)).state, TrackingState::Weak);
   }
+  const double decayed =
+      speed * std::exp(-(last_blind - rig.ds.load(3).timestamp) / TrackingSettings{}.predicted_velocity_decay_s);
+  ASSERT_TRUE(rig.tracker.velocity().has_value());
+  EXPECT_NEAR(rig.tracker.velocity()->translation().norm(), decayed, 1e-3 * speed);
   // The first measured pose after them: the difference to the last prediction is the prediction's error, not a
   // motion, so no velocity yet; the next measured frame gives one again.
   ASSERT_EQ(rig.tracker.track(rig.frame(10, id++)).state, TrackingState::Ok);
@@ -103,6 +115,34 @@ TEST(Foundations, AVelocityIsMeasuredOnlyBetweenTwoMeasuredPoses) {
   ASSERT_EQ(rig.tracker.track(rig.frame(11, id++)).state, TrackingState::Ok);
   ASSERT_TRUE(rig.tracker.velocity().has_value());
   EXPECT_LT(rig.tracker.velocity()->translation().norm(), 0.03);
+}
+
+TEST(Foundations, APoseFarFromTheMotionModelsPredictionIsNotTaken) {
+  // Frames 0-3, then the sequence's last frame: the camera is there well over max_jump_m from where the motion
+  // model puts it, further than a hand-held camera moves in one frame (what points on a person filling the view
+  // pull the pose to). Without the bound the frame tracks; with it, it is weak and keeps the prediction.
+  auto run = [](const TrackingSettings& settings, Eigen::Isometry3d* predicted_from) {
+    TrackerRig rig(settings);
+    std::uint64_t id = 0;
+    for (std::size_t i = 0; i < 4; ++i) {
+      const auto r = rig.tracker.track(rig.frame(i, id++));
+      EXPECT_EQ(r.state, TrackingState::Ok);
+      rig.mapper.processQueued();
+      *predicted_from = *rig.tracker.velocity() * r.T_cw;
+    }
+    return rig.tracker.track(rig.frame(rig.ds.size() - 1, id++));
+  };
+  TrackingSettings unbounded;
+  unbounded.max_jump_m = unbounded.max_jump_deg = 0;
+  Eigen::Isometry3d prediction;
+  const auto free = run(unbounded, &prediction);
+  ASSERT_EQ(free.state, TrackingState::Ok);
+  const double jump_m = (free.T_cw.inverse().translation() - prediction.inverse().translation()).norm();
+  const TrackingSettings bounded;
+  ASSERT_GT(jump_m, 1.5 * bounded.max_jump_m);
+  const auto gated = run(bounded, &prediction);
+  EXPECT_EQ(gated.state, TrackingState::Weak);
+  EXPECT_LT((gated.T_cw.translation() - prediction.translation()).norm(), 1e-9) << "not the prediction";
 }
 
 TEST(Foundations, PointsOnMovingObjectsAreCulledByLocalMappingNotByTracking) {

@@ -140,6 +140,16 @@ struct TrackingSettings {
   // than this, its keypoints without depth become temporary points at infinity: matched in the next frame they
   // measure its rotation (translation stays the map points' and the motion model's). 0: never.
   int far_points_below_inliers = 100;
+  // A hand-held camera cannot leave its constant-velocity prediction by much within one frame: a pose that does
+  // (by more than max_jump_m or max_jump_deg, times the square root of the frames since the last measured pose)
+  // was pulled by points on something moving, e.g. a person filling the view whose edges passed the checks. The
+  // frame is weak and keeps the prediction. 0: never.
+  double max_jump_m = 0.05;
+  double max_jump_deg = 3.0;
+  // While poses are predicted (weak tracking without a pose of its own), the motion model's velocity decays with this
+  // time constant: over a long blind stretch the camera's motion is unknown, and a constant velocity carried on for
+  // seconds runs far off (a hand-held camera turns and stops). 0: constant velocity.
+  double predicted_velocity_decay_s = 1.0;
   // A frame this much later than the last tracked one (dropped frames, a covered camera, a kidnap) may show the camera
   // anywhere: no motion model, and relocalisation goes first, as in weak tracking. 0: never (the default, chosen on
   // the kidnap trials: 0.5 s fixed one trial and broke two, docs/slam.md "Kidnapped camera").

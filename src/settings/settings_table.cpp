@@ -66,6 +66,13 @@ std::vector<Setting> declare() {
       integer("tracking", "far_points_below_inliers", ILSLAM_FIELD(tracking.far_points_below_inliers), 0, kMany, "",
               "while the last frame tracked fewer map points, its keypoints without depth are matched as points at "
               "infinity (rotation only; 0: never)"),
+      real("tracking", "max_jump_m", ILSLAM_FIELD(tracking.max_jump_m), closed(0, 100), "m",
+           "a pose further than this (times the square root of the frames since a measured one) from the motion "
+           "model's prediction is not taken: the frame is weak (0: never)"),
+      real("tracking", "max_jump_deg", ILSLAM_FIELD(tracking.max_jump_deg), closed(0, 180), "deg",
+           "... or turned further than this from it"),
+      real("tracking", "predicted_velocity_decay_s", ILSLAM_FIELD(tracking.predicted_velocity_decay_s), closed(0, 3600),
+           "s", "while poses are predicted, the motion model's velocity decays with this time constant (0: constant)"),
       real("tracking", "relocalise_after_gap_s", ILSLAM_FIELD(tracking.relocalise_after_gap_s), closed(0, 3600), "s",
            "a frame this much later than the last tracked one relocalises first, without the motion model (0: never)"),
       boolean("tracking", "new_map_on_loss", ILSLAM_FIELD(tracking.new_map_on_loss),

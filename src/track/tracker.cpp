@@ -132,6 +132,15 @@ constexpr double kDepthAgreeMinM = 0.1;
 constexpr double kDepthAgreeShare = 0.05;
 // ... skipping points nearer than this to the camera (the check's first value, no measurement recorded).
 constexpr double kDepthCheckMinDepthM = 0.3;
+// A fraction of a motion: the rotation's angle and the translation scaled alike.
+Eigen::Isometry3d scaledMotion(const Eigen::Isometry3d& m, double factor) {
+  Eigen::AngleAxisd turn(m.rotation());
+  turn.angle() *= factor;
+  Eigen::Isometry3d scaled = Eigen::Isometry3d::Identity();
+  scaled.linear() = turn.toRotationMatrix();
+  scaled.translation() = factor * m.translation();
+  return scaled;
+}
 }  // namespace
 
 const char* toString(TrackingState s) {
@@ -183,9 +192,15 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
       matched = relocalise(f);
       r.relocalised = matched;
     }
+    const std::optional<Eigen::Isometry3d> prediction =
+        velocity_ && last_ ? std::optional<Eigen::Isometry3d>(*velocity_ * last_->T_cw) : std::nullopt;
     if (!matched && had_track) matched = (velocity_ && trackWithMotionModel(f)) || trackReferenceKeyFrame(f);
+    if (matched) r.inliers = trackLocalMap(f);
+    if (matched && !r.relocalised && prediction && jumpedFromPrediction(f, *prediction)) {
+      matched = false;
+      r.inliers = 0;
+    }
     if (matched) {
-      r.inliers = trackLocalMap(f);
       const bool recently_relocalised =
           f.id < last_relocalisation_frame_ + kRecentRelocalisationFrames && relocalisations_ > 0;
       ok = r.inliers >=
@@ -211,9 +226,12 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
       predicted = !own_pose;
       if (!own_pose) {
         f.T_cw = velocity_ ? *velocity_ * last_->T_cw : last_->T_cw;
+        if (velocity_ && settings_.predicted_velocity_decay_s > 0)
+          *velocity_ = scaledMotion(*velocity_,
+                                    std::exp(-(f.timestamp - last_->timestamp) / settings_.predicted_velocity_decay_s));
         std::fill(f.points.begin(), f.points.end(), nullptr);
         std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
-      } else if (last_->id + 1 == f.id && last_measured_) {
+      } else if (last_->id + 1 == f.id && frames_since_measured_ == 0) {
         velocity_ = f.T_cw * last_->T_cw.inverse();
       }
       for (std::size_t i = 0; i < f.size(); ++i)
@@ -227,7 +245,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
       // A velocity only between consecutive measured frames: after a loss the last tracked frame is an older one,
       // and after a weak stretch its pose is a prediction, whose difference to this measured pose (a relocalisation
       // after people blocked the view) is the prediction's error, not a motion.
-      if (last_ && last_->id + 1 == f.id && last_measured_) velocity_ = f.T_cw * last_->T_cw.inverse();
+      if (last_ && last_->id + 1 == f.id && frames_since_measured_ == 0) velocity_ = f.T_cw * last_->T_cw.inverse();
       else velocity_.reset();
       if (needKeyFrame(f, r.inliers)) {
         createKeyFrame(f);
@@ -285,10 +303,27 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   r.T_cw = f.T_cw;
   if (rec.tracked) {
     last_ = std::move(frame);
-    last_measured_ = !predicted;
+    frames_since_measured_ = predicted ? frames_since_measured_ + 1 : 0;
     last_T_c_ref_ = rec.T_c_ref;
   }
   return r;
+}
+
+bool Tracker::jumpedFromPrediction(const Frame& f, const Eigen::Isometry3d& prediction) const {
+  // The prediction's error grows with the frames predicted since the last measured pose; the bound with their
+  // square root (a pull by a person builds up over a few frames, which a linear bound let through).
+  const double frames = std::sqrt(1.0 + frames_since_measured_);
+  const Eigen::Isometry3d d = f.T_cw * prediction.inverse();
+  const double moved_m = (f.T_cw.inverse().translation() - prediction.inverse().translation()).norm();
+  const double turned_deg = Eigen::AngleAxisd(d.rotation()).angle() * 180.0 / M_PI;
+  const bool jumped = (settings_.max_jump_m > 0 && moved_m > settings_.max_jump_m * frames) ||
+                      (settings_.max_jump_deg > 0 && turned_deg > settings_.max_jump_deg * frames);
+  if (jumped)
+    spdlog::debug(
+        "frame {} ({:.3f}): pose {:.0f} mm, {:.1f} deg from the prediction ({} frames since a measured pose): "
+        "not taken",
+        f.id, f.timestamp, 1000 * moved_m, turned_deg, frames_since_measured_);
+  return jumped;
 }
 
 void Tracker::interpolatePredictedRecords() {

@@ -102,6 +102,9 @@ class Tracker {
   // A map point at keypoint i's depth, observed by kf and matched to the frame.
   void createPointFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t i);
   int discardOutliers(Frame& f);  // map points and lines kept (far points stay, uncounted)
+  // The frame's pose left the motion model's prediction further than a hand-held camera moves in that time
+  // (tracking.max_jump_m, max_jump_deg).
+  bool jumpedFromPrediction(const Frame& f, const Eigen::Isometry3d& prediction) const;
   // Temporary points at infinity for the last frame's keypoints without depth (tracking.far_points_below_inliers).
   void addFarPoints(Frame& last) const;
   // Lines of the last frame as projection candidates: its map lines, else lines made from its own depth
@@ -122,7 +125,7 @@ class Tracker {
   std::vector<MapLinePtr> local_lines_;
   TrackingState state_ = TrackingState::NotInitialized;
   std::unique_ptr<Frame> last_;
-  bool last_measured_ = false;  // last_'s pose came from matches, not from the motion model alone
+  int frames_since_measured_ = 0;  // 0: last_'s pose came from matches; else last_ and as many before it predicted
   KeyFramePtr reference_;
   std::vector<KeyFrame*> local_keyframes_;
   std::vector<MapPointPtr> local_points_;

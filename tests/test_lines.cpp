@@ -464,11 +464,12 @@ TEST(LinesSystem, LowTextureWithPeopleTracksWithLinesAndNeverMode) {
                 point_line, st.frames, st.frames_tracked, ate.stats.rmse);
     ate_of[use] = ate.stats.rmse;
   }
-  // Measured: always and aware 11.5 mm, never 14.0 mm (the first seconds, two people crossing close to the camera,
-  // are the hardest of the sequence; docs/lines.md has the whole of it). Lines must beat points here.
+  // Measured: always and aware 11.5 mm, never 18.9 mm (14.0 before the bound on pose jumps and the decaying
+  // predicted velocity; docs/generalisation.md). The first seconds, two people crossing close to the camera, are
+  // the hardest of the sequence; docs/lines.md has the whole of it. Lines must beat points here.
   EXPECT_LT(ate_of[LineUse::Always], 0.015);
   EXPECT_LT(ate_of[LineUse::Aware], 0.015);
-  EXPECT_LT(ate_of[LineUse::Never], 0.018);
+  EXPECT_LT(ate_of[LineUse::Never], 0.021);
   EXPECT_LT(ate_of[LineUse::Aware], ate_of[LineUse::Never]);
   EXPECT_LT(ate_of[LineUse::Always], ate_of[LineUse::Never]);
 }

@@ -44,6 +44,16 @@ struct TrackerRig {
     cv::cvtColor(f.rgb, gray, cv::COLOR_BGR2GRAY);
     return std::make_unique<Frame>(id, f.timestamp, gray, f.depth, cv::Mat(), orb, &sensor);
   }
+
+  // Frames 0 .. n-1, each tracked and its keyframe mapped; id is the next frame id.
+  void trackFirstFrames(std::size_t n, std::uint64_t& id, Tracker::Result* last = nullptr) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Tracker::Result r = tracker.track(frame(i, id++));
+      ASSERT_EQ(r.state, TrackingState::Ok);
+      mapper.processQueued();
+      if (last) *last = r;
+    }
+  }
 };
 
 }  // namespace
@@ -65,10 +75,7 @@ TEST(Foundations, TrackingHoldsTheMapUpdateLockForTheWholeFrame) {
 TEST(Foundations, LastFrameFollowsItsReferenceKeyFrameWhenTheMapIsCorrected) {
   TrackerRig rig;
   std::uint64_t id = 0;
-  for (std::size_t i = 0; i < 4; ++i) {
-    ASSERT_EQ(rig.tracker.track(rig.frame(i, id++)).state, TrackingState::Ok);
-    rig.mapper.processQueued();
-  }
+  ASSERT_NO_FATAL_FAILURE(rig.trackFirstFrames(4, id));
   // A correction (as a loop closure or a BA makes) moves the whole map by 20 cm: keyframes and points alike.
   Eigen::Isometry3d G = Eigen::Isometry3d::Identity();
   G.translation() = Eigen::Vector3d(0.2, 0.0, -0.1);
@@ -86,10 +93,7 @@ TEST(Foundations, LastFrameFollowsItsReferenceKeyFrameWhenTheMapIsCorrected) {
 TEST(Foundations, AVelocityIsMeasuredOnlyBetweenTwoMeasuredPoses) {
   TrackerRig rig;
   std::uint64_t id = 0;
-  for (std::size_t i = 0; i < 4; ++i) {
-    ASSERT_EQ(rig.tracker.track(rig.frame(i, id++)).state, TrackingState::Ok);
-    rig.mapper.processQueued();
-  }
+  ASSERT_NO_FATAL_FAILURE(rig.trackFirstFrames(4, id));
   ASSERT_TRUE(rig.tracker.velocity().has_value());
   const double speed = rig.tracker.velocity()->translation().norm();
   ASSERT_GT(speed, 0.0);
@@ -124,12 +128,10 @@ TEST(Foundations, APoseFarFromTheMotionModelsPredictionIsNotTaken) {
   auto run = [](const TrackingSettings& settings, Eigen::Isometry3d* predicted_from) {
     TrackerRig rig(settings);
     std::uint64_t id = 0;
-    for (std::size_t i = 0; i < 4; ++i) {
-      const auto r = rig.tracker.track(rig.frame(i, id++));
-      EXPECT_EQ(r.state, TrackingState::Ok);
-      rig.mapper.processQueued();
-      *predicted_from = *rig.tracker.velocity() * r.T_cw;
-    }
+    Tracker::Result last;
+    rig.trackFirstFrames(4, id, &last);
+    EXPECT_TRUE(rig.tracker.velocity().has_value());
+    *predicted_from = rig.tracker.velocity().value_or(Eigen::Isometry3d::Identity()) * last.T_cw;
     return rig.tracker.track(rig.frame(rig.ds.size() - 1, id++));
   };
   TrackingSettings unbounded;

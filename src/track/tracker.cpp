@@ -225,13 +225,13 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
       const bool own_pose = matched && !r.relocalised && r.inliers >= settings_.weak_min_inliers;
       predicted = !own_pose;
       if (!own_pose) {
-        f.T_cw = velocity_ ? *velocity_ * last_->T_cw : last_->T_cw;
+        f.T_cw = prediction.value_or(last_->T_cw);
         if (velocity_ && settings_.predicted_velocity_decay_s > 0)
           *velocity_ = scaledMotion(*velocity_,
                                     std::exp(-(f.timestamp - last_->timestamp) / settings_.predicted_velocity_decay_s));
         std::fill(f.points.begin(), f.points.end(), nullptr);
         std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
-      } else if (last_->id + 1 == f.id && frames_since_measured_ == 0) {
+      } else if (followsMeasuredFrame(f)) {
         velocity_ = f.T_cw * last_->T_cw.inverse();
       }
       for (std::size_t i = 0; i < f.size(); ++i)
@@ -245,7 +245,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
       // A velocity only between consecutive measured frames: after a loss the last tracked frame is an older one,
       // and after a weak stretch its pose is a prediction, whose difference to this measured pose (a relocalisation
       // after people blocked the view) is the prediction's error, not a motion.
-      if (last_ && last_->id + 1 == f.id && frames_since_measured_ == 0) velocity_ = f.T_cw * last_->T_cw.inverse();
+      if (followsMeasuredFrame(f)) velocity_ = f.T_cw * last_->T_cw.inverse();
       else velocity_.reset();
       if (needKeyFrame(f, r.inliers)) {
         createKeyFrame(f);

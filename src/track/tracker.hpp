@@ -105,6 +105,10 @@ class Tracker {
   // The frame's pose left the motion model's prediction further than a hand-held camera moves in that time
   // (tracking.max_jump_m, max_jump_deg).
   bool jumpedFromPrediction(const Frame& f, const Eigen::Isometry3d& prediction) const;
+  // The last frame is the one just before f, and its pose was measured: their difference is a motion.
+  bool followsMeasuredFrame(const Frame& f) const {
+    return last_ && last_->id + 1 == f.id && frames_since_measured_ == 0;
+  }
   // Temporary points at infinity for the last frame's keypoints without depth (tracking.far_points_below_inliers).
   void addFarPoints(Frame& last) const;
   // Lines of the last frame as projection candidates: its map lines, else lines made from its own depth

@@ -47,6 +47,7 @@ tracking:
 mapping:
   ba_window: 20
   triangulation_neighbours: 10
+  min_triangulated_depth_m: 0.5
   redundancy: 0.9
 loop:
   enabled: true

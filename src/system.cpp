@@ -317,10 +317,10 @@ TrackOutput SystemImpl::track(const cv::Mat& bgr, const cv::Mat& depth, double t
 Trajectory SystemImpl::cameraTrajectory() const {
   std::lock_guard<std::mutex> map_lock(map_->updateMutex());  // no half-written BA result
   Trajectory t;
-  for (const auto& r : tracker_->records()) {
-    if (!r.tracked || !r.reference) continue;
-    const Eigen::Isometry3d T_cw = r.T_c_ref * resolvedPose(r.reference);
-    t.push_back(StampedPose::fromIsometry(r.timestamp, T_cw.inverse()));
+  const auto& records = tracker_->records();
+  for (std::size_t k = 0; k < records.size(); ++k) {
+    if (!records[k].tracked || !records[k].reference) continue;
+    t.push_back(StampedPose::fromIsometry(records[k].timestamp, tracker_->recordPose(k).inverse()));
   }
   return t;
 }

@@ -121,6 +121,47 @@ TEST(Foundations, AVelocityIsMeasuredOnlyBetweenTwoMeasuredPoses) {
   EXPECT_LT(rig.tracker.velocity()->translation().norm(), 0.03);
 }
 
+TEST(Foundations, AWeakStretchFollowsLaterCorrectionsOfBothItsEnds) {
+  // Measured frames, five blind ones (predicted), a measured one again: the blind stretch's poses are interpolated
+  // between the two measured ends. When the map later moves the keyframe one end is tracked against (local BA, a
+  // loop), each interpolated pose must move by its share of the way from that end, not all as one with the other
+  // end (which made a jump where the stretch began). The stretch ends back at frame 2's view, so that relocalisation
+  // tracks the end against an early keyframe and the start (frame 55) against a later one.
+  TrackerRig rig;
+  std::uint64_t id = 0;
+  constexpr std::size_t kStart = 55, kEnd = kStart + 6;
+  ASSERT_NO_FATAL_FAILURE(rig.trackFirstFrames(kStart + 1, id));
+  const RgbdFrame blind = rig.ds.load(kStart + 1);
+  for (int k = 0; k < 5; ++k) {
+    auto f = std::make_unique<Frame>(id++, blind.timestamp + 0.03 * k, cv::Mat(480, 640, CV_8U, cv::Scalar(0)),
+                                     blind.depth, cv::Mat(), rig.orb, &rig.sensor);
+    ASSERT_EQ(rig.tracker.track(std::move(f)).state, TrackingState::Weak);
+  }
+  auto back = rig.frame(2, id++);
+  back->timestamp = blind.timestamp + 0.18;
+  ASSERT_EQ(rig.tracker.track(std::move(back)).state, TrackingState::Ok);
+  const auto& records = rig.tracker.records();
+  ASSERT_EQ(records.size(), kEnd + 1);
+  KeyFrame* start_reference = records[kStart].reference;
+  ASSERT_NE(start_reference, records[kEnd].reference) << "both ends on one keyframe: the test would show nothing";
+  std::vector<Eigen::Vector3d> before;
+  for (std::size_t k = 0; k < records.size(); ++k) before.push_back(rig.tracker.recordPose(k).inverse().translation());
+  // The start's keyframe moves 10 cm along x (its camera centre, in the world).
+  const Eigen::Vector3d shift(0.1, 0, 0);
+  Eigen::Isometry3d moved = start_reference->poseInverse();
+  moved.translation() += shift;
+  start_reference->setPose(moved.inverse());
+  ASSERT_NEAR((rig.tracker.recordPose(kStart).inverse().translation() - before[kStart] - shift).norm(), 0, 1e-6);
+  for (std::size_t k = kStart + 1; k < kEnd; ++k) {
+    const double share = records[k].interpolated_share;
+    EXPECT_GT(share, 0);
+    EXPECT_LT(share, 1);
+    const Eigen::Vector3d moved_by = rig.tracker.recordPose(k).inverse().translation() - before[k];
+    EXPECT_NEAR((moved_by - (1 - share) * shift).norm(), 0, 1e-6) << "record " << k << ", share " << share;
+  }
+  EXPECT_NEAR((rig.tracker.recordPose(kEnd).inverse().translation() - before[kEnd]).norm(), 0, 1e-9);
+}
+
 TEST(Foundations, APoseFarFromTheMotionModelsPredictionIsNotTaken) {
   // Frames 0-3, then the sequence's last frame: the camera is there well over max_jump_m from where the motion
   // model puts it, further than a hand-held camera moves in one frame (what points on a person filling the view

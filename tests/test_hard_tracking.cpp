@@ -1,10 +1,13 @@
 // End to end on the harder sim of issue 17 (photographed people, Kinect effects, real TUM paths), with the sim's own
 // boxes as the detections: a walker filling most of the view, people in view from the first frame, and a static
-// office where removal must take (almost) nothing. Seed 2 / scene seed 2 (the tuning split, docs/generalisation.md).
+// office where removal must take (almost) nothing. Seed 2 / scene seed 2 unless said (the tuning split,
+// docs/generalisation.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
+#include <iomanip>
 #include <map>
 
 #include "dynamic/detections_file.hpp"
@@ -22,12 +25,13 @@ namespace {
 
 bool haveShared() { return !test::sharedDir().empty() && fs::exists(test::sharedDir() / "models"); }
 
-void renderHard(const std::string& preset, double seconds, const fs::path& dir) {
+void renderHard(const std::string& preset, double seconds, const fs::path& dir, unsigned seed = 2, int people = -1) {
   sim::SimOptions o;
   sim::applyPreset(preset, o);
   o.seconds = seconds;
-  o.seed = 2;
-  o.scene_seed = 2;
+  o.seed = seed;
+  o.scene_seed = seed;
+  if (people >= 0) o.actors.count = people;
   const auto shared = test::sharedDir();
   o.person_images = shared / "images";
   o.seg_model = shared / "models" / "yolov8n-seg_deq_fp32_640.onnx";
@@ -87,7 +91,7 @@ TEST(HardTracking, ACloseWalkerFillingTheViewLeavesNoFrameWithoutAPose) {
       t.posed, t.frames, t.lost_events, 1e3 * t.ate, 1e3 * t.median_second, 1e3 * t.worst_second);
   EXPECT_EQ(t.posed, t.frames - 1);  // all but the first: the map starts on the second frame
   EXPECT_EQ(t.lost_events, 0u);
-  EXPECT_LT(t.ate, 0.008);                         // measured 5.3 mm
+  EXPECT_LT(t.ate, 0.007);                         // measured 4.9 mm (5.3 before the near-point bound)
   EXPECT_LT(t.worst_second, 3 * t.median_second);  // no stretch that drifts away (issue 17's bar)
 }
 
@@ -102,7 +106,9 @@ TEST(HardTracking, PeopleInViewFromTheFirstFrameStayOutOfTheMap) {
       t.posed, t.frames, t.lost_events, 1e3 * t.ate, 1e3 * t.median_second, 1e3 * t.worst_second);
   EXPECT_EQ(t.posed, t.frames - 1);
   EXPECT_EQ(t.lost_events, 0u);
-  EXPECT_LT(t.ate, 0.020);  // measured 16.5 mm (172 mm before far points and the local-map fallback)
+  // Measured 12.7 mm (16.5 before the near-point bound and the interpolation that follows both ends of a weak
+  // stretch; 172 mm before far points and the local-map fallback).
+  EXPECT_LT(t.ate, 0.016);
   EXPECT_LT(t.worst_second, 3 * t.median_second);
 }
 
@@ -117,4 +123,25 @@ TEST(HardTracking, AStaticOfficeLosesUnderTwoPercentOfItsKeypointsToRemoval) {
   EXPECT_LT(share, 0.02);  // measured 0.54 %
   EXPECT_EQ(t.posed, t.frames - 1);
   EXPECT_LT(t.ate, 0.005);  // measured 3.5 mm
+}
+
+TEST(HardTracking, ARoomHalfHiddenAtTheStartStillGivesTheCamerasTranslation) {
+  if (!haveShared()) GTEST_SKIP() << "../shared (photo textures, TUM paths) not found";
+  // The people_at_start room and path without people, and a box over the middle 55 % of the first 20 frames, as the
+  // walkers' boxes are there: the map starts on the image's edges (ceiling tiles, a dark monitor without depth).
+  // Mismatched keypoints without depth used to triangulate a few centimetres in front of the camera and held its
+  // translation near zero for seconds (51 mm after 3 s; the lab's path moves 0.16 m meanwhile).
+  test::TempDir dir;
+  renderHard("people_at_start", 3.0, dir.path(), 1, 0);
+  const auto ds = TumDataset::open(dir.path());
+  {
+    std::ofstream boxes(dir.path() / "detections.txt");
+    for (std::size_t i = 0; i < 20; ++i)
+      boxes << std::fixed << std::setprecision(6) << ds.record(i).rgb_stamp << " person 1.0 110 0 460 480\n";
+  }
+  const Tracked t = track(dir.path());
+  std::printf("lab, people_at_start's path, boxes over the first 20 frames: %zu of %zu posed, ATE %.1f mm\n", t.posed,
+              t.frames, 1e3 * t.ate);
+  EXPECT_EQ(t.posed, t.frames - 1);
+  EXPECT_LT(t.ate, 0.008);  // measured 3.6 mm (51 mm with near triangulations)
 }

@@ -177,6 +177,10 @@ struct TrackingSettings {
 
 struct MappingSettings {
   std::size_t triangulation_neighbours = 10;
+  // Points triangulated from keypoints without depth nearer than this (m) are not created: nearer than an RGB-D
+  // sensor's range such a point is almost always a mismatch (docs/generalisation.md, "Triangulated points nearer
+  // than the sensor's range").
+  double min_triangulated_depth_m = 0.5;
   std::size_t ba_window = 20;
   double redundancy = 0.9;  // a keyframe whose points are 90 % seen by 3 other keyframes is culled
   LineSettings lines;       // matching of map lines into new keyframes

@@ -321,6 +321,12 @@ void LocalMapper::createNewPoints(const KeyFramePtr& kf) {
       // In front of both cameras, consistent reprojection in both, consistent scale.
       const Eigen::Vector3d p1 = T1 * x, p2 = T2 * x;
       if (p1.z() <= 0 || p2.z() <= 0) continue;
+      // A keypoint without depth triangulated this near is, almost always, a mismatch along the epipolar line (rays
+      // from keyframes a few centimetres apart that cross just in front of them), and such a point moves a
+      // centimetre of translation into pixels tens of times more than the room behind it: a few of them hold the
+      // camera still while it moves, and the points triangulated next inherit that (docs/generalisation.md).
+      const bool measured = kf->depth[i] > 0 || nb->depth[j] > 0;
+      if (!measured && std::min(p1.z(), p2.z()) < settings_.min_triangulated_depth_m) continue;
       auto reprojOk = [&](const Eigen::Vector3d& pc, const cv::KeyPoint& kp, float ur) {
         const double u = s.camera.fx * pc.x() / pc.z() + s.camera.cx, v = s.camera.fy * pc.y() / pc.z() + s.camera.cy;
         double e2 = (u - kp.pt.x) * (u - kp.pt.x) + (v - kp.pt.y) * (v - kp.pt.y);

@@ -88,6 +88,8 @@ std::vector<Setting> declare() {
               "covisible keyframes optimised in local BA"),
       integer("mapping", "triangulation_neighbours", ILSLAM_FIELD(mapping.triangulation_neighbours), 1, 1000,
               "keyframes", "neighbours used to triangulate new points"),
+      real("mapping", "min_triangulated_depth_m", ILSLAM_FIELD(mapping.min_triangulated_depth_m), closed(0, 100), "m",
+           "points triangulated from keypoints without depth nearer than this are not made (mismatches; 0: any)"),
       real("mapping", "redundancy", ILSLAM_FIELD(mapping.redundancy), aboveZero(1), "",
            "a keyframe whose points are this share seen by 3 others is culled"),
       // loop: LoopSettings (docs/slam.md "Loop closing")

@@ -334,21 +334,28 @@ void Tracker::interpolatePredictedRecords() {
   std::size_t first = end;
   while (first > 0 && records_[first - 1].predicted) --first;
   if (first == end || first == 0 || !records_[first - 1].tracked || !records_[first - 1].reference) return;
-  const TrackedFrameRecord &a = records_[first - 1], &b = records_[end];
-  const Eigen::Isometry3d Ta = (a.T_c_ref * resolvedPose(a.reference)).inverse();  // camera-to-world
-  const Eigen::Isometry3d Tb = (b.T_c_ref * resolvedPose(b.reference)).inverse();
-  const Eigen::Quaterniond qa(Ta.linear()), qb(Tb.linear());
-  const Eigen::Isometry3d T_ref_w = resolvedPose(b.reference);
+  const double ta = records_[first - 1].timestamp, tb = records_[end].timestamp;
   for (std::size_t k = first; k < end; ++k) {
-    const double s =
-        b.timestamp > a.timestamp ? (records_[k].timestamp - a.timestamp) / (b.timestamp - a.timestamp) : 0;
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = qa.slerp(s, qb).toRotationMatrix();
-    T.translation() = (1 - s) * Ta.translation() + s * Tb.translation();
-    records_[k].reference = b.reference;
-    records_[k].T_c_ref = T.inverse() * T_ref_w.inverse();
-    records_[k].predicted = false;
+    TrackedFrameRecord& r = records_[k];
+    r.interpolated_from = first - 1;
+    r.interpolated_to = end;
+    r.interpolated_share = tb > ta ? (r.timestamp - ta) / (tb - ta) : 0;
+    r.reference = records_[end].reference;
+    r.T_c_ref = recordPose(k) * resolvedPose(r.reference).inverse();
+    r.predicted = false;
   }
+}
+
+Eigen::Isometry3d Tracker::recordPose(std::size_t k) const {
+  const TrackedFrameRecord& r = records_[k];
+  if (r.interpolated_from == TrackedFrameRecord::kNotInterpolated) return r.T_c_ref * resolvedPose(r.reference);
+  const Eigen::Isometry3d Ta = recordPose(r.interpolated_from).inverse();  // camera-to-world
+  const Eigen::Isometry3d Tb = recordPose(r.interpolated_to).inverse();
+  const double s = r.interpolated_share;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(Ta.linear()).slerp(s, Eigen::Quaterniond(Tb.linear())).toRotationMatrix();
+  T.translation() = (1 - s) * Ta.translation() + s * Tb.translation();
+  return T.inverse();
 }
 
 void Tracker::updateLastFrame() {

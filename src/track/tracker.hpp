@@ -26,6 +26,12 @@ struct TrackedFrameRecord {
   bool predicted = false;    // ... predicted by the motion model alone (until tracking recovers and interpolates it)
   bool relocalised = false;  // the pose came from relocalisation
   bool new_map = false;      // the frame started a new map of the atlas
+  // A frame of a weak stretch that ended in a measured pose: its pose is this share of the way (by time) from the
+  // pose of record interpolated_from to that of record interpolated_to, both read when the pose is, so that it
+  // follows later corrections of either end (reference and T_c_ref hold the interpolation as first made).
+  static constexpr std::size_t kNotInterpolated = static_cast<std::size_t>(-1);
+  std::size_t interpolated_from = kNotInterpolated, interpolated_to = kNotInterpolated;
+  double interpolated_share = 0;
 };
 
 // A pose (f.T_cw) against the measured depth (f.depth_image): of the map points of `kf` and its 10 best covisible
@@ -58,6 +64,8 @@ class Tracker {
 
   TrackingState state() const { return state_; }
   const std::vector<TrackedFrameRecord>& records() const { return records_; }
+  // World-to-camera pose of records()[k] (a tracked one) in the map as it is now.
+  Eigen::Isometry3d recordPose(std::size_t k) const;
   int lostEvents() const { return lost_events_; }
   int weakEvents() const { return weak_events_; }  // times good tracking became weak
   // The constant-velocity motion into the last tracked frame (none after a loss or a relocalisation).

@@ -54,6 +54,20 @@ struct TrackerRig {
       if (last) *last = r;
     }
   }
+
+  // n blind frames (a person right in front of the lens: black, with frame `depth_of`'s depth) 30 ms apart from
+  // `first`, each weak; returns the last one's timestamp.
+  double trackBlindFrames(int n, double first, std::size_t depth_of, std::uint64_t& id) {
+    const cv::Mat depth = ds.load(depth_of).depth;
+    double stamp = first;
+    for (int k = 0; k < n; ++k) {
+      stamp = first + 0.03 * k;
+      auto f =
+          std::make_unique<Frame>(id++, stamp, cv::Mat(480, 640, CV_8U, cv::Scalar(0)), depth, cv::Mat(), orb, &sensor);
+      EXPECT_EQ(tracker.track(std::move(f)).state, TrackingState::Weak) << "blind frame " << k;
+    }
+    return stamp;
+  }
 };
 
 }  // namespace
@@ -99,14 +113,8 @@ TEST(Foundations, AVelocityIsMeasuredOnlyBetweenTwoMeasuredPoses) {
   ASSERT_GT(speed, 0.0);
   // A person right in front of the lens: blind frames, whose poses the motion model predicts, its velocity decaying
   // with time (tracking.predicted_velocity_decay_s): how the camera moves meanwhile is unknown.
-  const RgbdFrame blind = rig.ds.load(4);
-  double last_blind = 0;
-  for (int k = 0; k < 5; ++k) {
-    last_blind = blind.timestamp + 0.03 * k;
-    auto f = std::make_unique<Frame>(id++, last_blind, cv::Mat(480, 640, CV_8U, cv::Scalar(0)), blind.depth, cv::Mat(),
-                                     rig.orb, &rig.sensor);
-    ASSERT_EQ(rig.tracker.track(std::move(f)).state, TrackingState::Weak);
-  }
+  const double last_blind = rig.trackBlindFrames(5, rig.ds.load(4).timestamp, 4, id);
+  ASSERT_FALSE(HasFailure());
   const double decayed =
       speed * std::exp(-(last_blind - rig.ds.load(3).timestamp) / TrackingSettings{}.predicted_velocity_decay_s);
   ASSERT_TRUE(rig.tracker.velocity().has_value());
@@ -131,14 +139,10 @@ TEST(Foundations, AWeakStretchFollowsLaterCorrectionsOfBothItsEnds) {
   std::uint64_t id = 0;
   constexpr std::size_t kStart = 55, kEnd = kStart + 6;
   ASSERT_NO_FATAL_FAILURE(rig.trackFirstFrames(kStart + 1, id));
-  const RgbdFrame blind = rig.ds.load(kStart + 1);
-  for (int k = 0; k < 5; ++k) {
-    auto f = std::make_unique<Frame>(id++, blind.timestamp + 0.03 * k, cv::Mat(480, 640, CV_8U, cv::Scalar(0)),
-                                     blind.depth, cv::Mat(), rig.orb, &rig.sensor);
-    ASSERT_EQ(rig.tracker.track(std::move(f)).state, TrackingState::Weak);
-  }
+  const double last_blind = rig.trackBlindFrames(5, rig.ds.load(kStart + 1).timestamp, kStart + 1, id);
+  ASSERT_FALSE(HasFailure());
   auto back = rig.frame(2, id++);
-  back->timestamp = blind.timestamp + 0.18;
+  back->timestamp = last_blind + 0.06;
   ASSERT_EQ(rig.tracker.track(std::move(back)).state, TrackingState::Ok);
   const auto& records = rig.tracker.records();
   ASSERT_EQ(records.size(), kEnd + 1);

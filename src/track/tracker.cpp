@@ -341,7 +341,6 @@ void Tracker::interpolatePredictedRecords() {
     r.interpolated_to = end;
     r.interpolated_share = tb > ta ? (r.timestamp - ta) / (tb - ta) : 0;
     r.reference = records_[end].reference;
-    r.T_c_ref = recordPose(k) * resolvedPose(r.reference).inverse();
     r.predicted = false;
   }
 }

@@ -28,7 +28,7 @@ struct TrackedFrameRecord {
   bool new_map = false;      // the frame started a new map of the atlas
   // A frame of a weak stretch that ended in a measured pose: its pose is this share of the way (by time) from the
   // pose of record interpolated_from to that of record interpolated_to, both read when the pose is, so that it
-  // follows later corrections of either end (reference and T_c_ref hold the interpolation as first made).
+  // follows later corrections of either end (T_c_ref is then unused; reference is the end's keyframe, for its map).
   static constexpr std::size_t kNotInterpolated = static_cast<std::size_t>(-1);
   std::size_t interpolated_from = kNotInterpolated, interpolated_to = kNotInterpolated;
   double interpolated_share = 0;

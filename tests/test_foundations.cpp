@@ -108,11 +108,11 @@ TEST(Foundations, AVelocityIsMeasuredOnlyBetweenTwoMeasuredPoses) {
   TrackerRig rig;
   std::uint64_t id = 0;
   ASSERT_NO_FATAL_FAILURE(rig.trackFirstFrames(4, id));
-  ASSERT_TRUE(rig.tracker.velocity().has_value());
-  const double speed = rig.tracker.velocity()->translation().norm();
+  ASSERT_TRUE(rig.tracker.meanVelocity().has_value());
+  const double speed = rig.tracker.meanVelocity()->translation().norm();
   ASSERT_GT(speed, 0.0);
-  // A person right in front of the lens: blind frames, whose poses the motion model predicts, its velocity decaying
-  // with time (tracking.predicted_velocity_decay_s): how the camera moves meanwhile is unknown.
+  // A person right in front of the lens: blind frames, whose poses the motion model predicts with the mean motion,
+  // decaying with time (tracking.predicted_velocity_decay_s): how the camera moves meanwhile is unknown.
   const double last_blind = rig.trackBlindFrames(5, rig.ds.load(4).timestamp, 4, id);
   ASSERT_FALSE(HasFailure());
   const double decayed =
@@ -127,6 +127,33 @@ TEST(Foundations, AVelocityIsMeasuredOnlyBetweenTwoMeasuredPoses) {
   ASSERT_EQ(rig.tracker.track(rig.frame(11, id++)).state, TrackingState::Ok);
   ASSERT_TRUE(rig.tracker.velocity().has_value());
   EXPECT_LT(rig.tracker.velocity()->translation().norm(), 0.03);
+}
+
+TEST(Foundations, AWeakStretchPredictsWithTheMeanMotionNotTheLastOne) {
+  // Frames 0-3, then frame 17: the last measured motion is 14 frames' worth (as a pose centimetres off makes it,
+  // facing a flat wall), the mean of the last four about a third of it. A blind frame at frame 18's time is predicted
+  // with the mean; the last motion would put it 14 frames' motion on, where the camera is not.
+  TrackerRig rig;
+  std::uint64_t id = 0;
+  Tracker::Result third;  // frame 3
+  ASSERT_NO_FATAL_FAILURE(rig.trackFirstFrames(4, id, &third));
+  const Tracker::Result later = rig.tracker.track(rig.frame(17, id++));
+  ASSERT_EQ(later.state, TrackingState::Ok);
+  rig.mapper.processQueued();
+  const double last_step = (later.T_cw.inverse().translation() - third.T_cw.inverse().translation()).norm();
+  ASSERT_GT(last_step, 0.02) << "the sequence's camera must move";
+  ASSERT_TRUE(rig.tracker.velocity().has_value() && rig.tracker.meanVelocity().has_value());
+  const Eigen::Isometry3d mean = *rig.tracker.meanVelocity();
+  EXPECT_LT(mean.translation().norm(), 0.6 * rig.tracker.velocity()->translation().norm());
+  rig.trackBlindFrames(1, rig.ds.load(18).timestamp, 18, id);
+  ASSERT_FALSE(HasFailure());
+  const std::size_t n = rig.tracker.records().size();
+  ASSERT_TRUE(rig.tracker.records().back().predicted);
+  // Both as the map now puts them (local mapping may have moved the later frame's reference keyframe since).
+  const Eigen::Isometry3d predicted = rig.tracker.recordPose(n - 1), from = rig.tracker.recordPose(n - 2);
+  EXPECT_LT((predicted.translation() - (mean * from).translation()).norm(), 1e-9) << "not the mean motion's";
+  const double step = (predicted.inverse().translation() - from.inverse().translation()).norm();
+  EXPECT_LT(step, 0.6 * last_step) << "predicted with the last motion";
 }
 
 TEST(Foundations, AWeakStretchFollowsLaterCorrectionsOfBothItsEnds) {
@@ -169,14 +196,15 @@ TEST(Foundations, AWeakStretchFollowsLaterCorrectionsOfBothItsEnds) {
 TEST(Foundations, APoseFarFromTheMotionModelsPredictionIsNotTaken) {
   // Frames 0-3, then the sequence's last frame: the camera is there well over max_jump_m from where the motion
   // model puts it, further than a hand-held camera moves in one frame (what points on a person filling the view
-  // pull the pose to). Without the bound the frame tracks; with it, it is weak and keeps the prediction.
+  // pull the pose to). Without the bound the frame tracks; with it, it is weak and keeps the prediction (the mean
+  // motion's).
   auto run = [](const TrackingSettings& settings, Eigen::Isometry3d* predicted_from) {
     TrackerRig rig(settings);
     std::uint64_t id = 0;
     Tracker::Result last;
     rig.trackFirstFrames(4, id, &last);
-    EXPECT_TRUE(rig.tracker.velocity().has_value());
-    *predicted_from = rig.tracker.velocity().value_or(Eigen::Isometry3d::Identity()) * last.T_cw;
+    EXPECT_TRUE(rig.tracker.meanVelocity().has_value());
+    *predicted_from = rig.tracker.meanVelocity().value_or(Eigen::Isometry3d::Identity()) * last.T_cw;
     return rig.tracker.track(rig.frame(rig.ds.size() - 1, id++));
   };
   TrackingSettings unbounded;

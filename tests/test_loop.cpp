@@ -172,6 +172,37 @@ TEST(LoopClosing, GlobalBundleAdjustmentLeavesMapLinesOut) {
   EXPECT_EQ(runBundleAdjustment(buildLocalWindow(kfs[2].get(), 20, true), map, nullptr).line_observations, 3);
 }
 
+// A fixed keyframe that observes none of the problem's points (after a merge, the welding window's fixed
+// keyframes may see only points of the other map) is left out instead of aborting Ceres ("parameter block not
+// found").
+TEST(BundleAdjustment, AFixedKeyFrameThatSeesNoneOfThePointsIsLeftOut) {
+  const SensorModel s = test::fr3Sensor();
+  Map map;
+  std::vector<cv::KeyPoint> keys{cv::KeyPoint(320, 240, 31.f)};
+  std::vector<KeyFramePtr> kfs;
+  for (int k = 0; k < 4; ++k) {
+    Frame f(k, k, keys, cv::Mat::zeros(1, 32, CV_8U), {2.0f}, &s);
+    f.T_cw.translation() = Eigen::Vector3d(0.05 * k, 0, 0);
+    kfs.push_back(std::make_shared<KeyFrame>(map.nextKeyFrameId(), f));
+    map.addKeyFrame(kfs.back());
+  }
+  auto p = std::make_shared<MapPoint>(map.nextMapPointId(), Eigen::Vector3d(0.01, 0, 2), kfs[0].get());
+  for (int k = 0; k < 3; ++k) {
+    p->addObservation(kfs[k].get(), 0);
+    kfs[k]->addMapPoint(p, 0);
+  }
+  map.addMapPoint(p);
+  BundleProblem bp;
+  bp.free_keyframes = {kfs[1].get(), kfs[2].get()};
+  bp.fixed_keyframes = {kfs[0].get(), kfs[3].get()};  // the last sees nothing of the problem
+  bp.points = {p};
+  BundleOutput out;
+  const BundleResult r = runBundleAdjustment(bp, map, nullptr, &out);
+  EXPECT_EQ(r.observations, 3);
+  EXPECT_FALSE(r.aborted);
+  EXPECT_EQ(out.positions.count(p.get()), 1u);
+}
+
 namespace {
 // The camera walks once around the office (20 s) and on past its start; rendered once, at 10 Hz to keep the tests
 // short.

@@ -150,9 +150,14 @@ BundleResult runBundleAdjustment(const BundleProblem& bp, Map& map, const std::a
   result.observations = static_cast<int>(obs.size());
   result.line_observations = static_cast<int>(line_obs.size());
   if (obs.empty()) return result;
-  for (KeyFrame* kf : bp.fixed_keyframes) problem.SetParameterBlockConstant(poses[kf].data());
+  // A keyframe none of whose observations made it into the problem (all its points elsewhere, or it went bad since
+  // the window was built) has no parameter block to hold.
+  auto hold = [&](KeyFrame* kf) {
+    if (problem.HasParameterBlock(poses[kf].data())) problem.SetParameterBlockConstant(poses[kf].data());
+  };
+  for (KeyFrame* kf : bp.fixed_keyframes) hold(kf);
   for (KeyFrame* kf : bp.free_keyframes)
-    if (kf->isAnchor()) problem.SetParameterBlockConstant(poses[kf].data());  // its map's anchor
+    if (kf->isAnchor()) hold(kf);  // its map's anchor
 
   AbortCallback callback(abort);
   ceres::Solver::Options opt;

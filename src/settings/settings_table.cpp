@@ -66,6 +66,9 @@ std::vector<Setting> declare() {
       integer("tracking", "far_points_below_inliers", ILSLAM_FIELD(tracking.far_points_below_inliers), 0, kMany, "",
               "while the last frame tracked fewer map points, its keypoints without depth are matched as points at "
               "infinity (rotation only; 0: never)"),
+      integer("tracking", "velocity_frames", ILSLAM_FIELD(tracking.velocity_frames), 1, 30, "frames",
+              "poses predicted by weak tracking go on with the mean motion between consecutive measured poses over "
+              "this many frames (1: the last motion)"),
       real("tracking", "max_jump_m", ILSLAM_FIELD(tracking.max_jump_m), closed(0, 100), "m",
            "a pose further than this (times the square root of the frames since a measured one) from the motion "
            "model's prediction is not taken: the frame is weak (0: never)"),

@@ -163,7 +163,7 @@ void Tracker::startFromLoadedMap() {
   state_ = TrackingState::Lost;
   reference_.reset();
   last_.reset();
-  velocity_.reset();
+  resetVelocity();
 }
 
 Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
@@ -187,7 +187,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
     // are the stronger evidence.
     const bool time_gap = last_ && settings_.relocalise_after_gap_s > 0 &&
                           f.timestamp - last_->timestamp > settings_.relocalise_after_gap_s;
-    if (time_gap) velocity_.reset();
+    if (time_gap) resetVelocity();
     if (state_ != TrackingState::Ok || time_gap) {
       matched = relocalise(f);
       r.relocalised = matched;
@@ -196,8 +196,10 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
         velocity_ && last_ ? std::optional<Eigen::Isometry3d>(*velocity_ * last_->T_cw) : std::nullopt;
     if (!matched && had_track) matched = (velocity_ && trackWithMotionModel(f)) || trackReferenceKeyFrame(f);
     if (matched) r.inliers = trackLocalMap(f);
+    bool jumped = false;  // matched the map, but the pose is refused
     if (matched && !r.relocalised && prediction && jumpedFromPrediction(f, *prediction)) {
       matched = false;
+      jumped = true;
       r.inliers = 0;
     }
     if (matched) {
@@ -211,8 +213,9 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
     // no keyframe; tracking is lost only when this lasts longer than weak_max_frames.
     // A frame rich enough to start a map that neither tracks nor relocalises shows a place the atlas does not know
     // (the camera jumped, or turned to an unmapped view): after a few such frames in a row a new map starts at once
-    // instead of predicting poses for the rest of the weak stretch.
-    unmapped_frames_ = !matched && had_track && canStartMap(f) ? unmapped_frames_ + 1 : 0;
+    // instead of predicting poses for the rest of the weak stretch. A frame whose pose was refused as a jump did
+    // match the map, and is not one of them.
+    unmapped_frames_ = !matched && !jumped && had_track && canStartMap(f) ? unmapped_frames_ + 1 : 0;
     const bool unmapped = settings_.new_map_on_loss && settings_.new_map_after_unmapped_frames > 0 &&
                           unmapped_frames_ >= settings_.new_map_after_unmapped_frames;
     const bool blind = static_cast<int>(f.size()) < settings_.min_local_map_inliers;
@@ -225,14 +228,17 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
       const bool own_pose = matched && !r.relocalised && r.inliers >= settings_.weak_min_inliers;
       predicted = !own_pose;
       if (!own_pose) {
-        f.T_cw = prediction.value_or(last_->T_cw);
-        if (velocity_ && settings_.predicted_velocity_decay_s > 0)
-          *velocity_ = scaledMotion(*velocity_,
-                                    std::exp(-(f.timestamp - last_->timestamp) / settings_.predicted_velocity_decay_s));
+        if (frames_since_measured_ == 0) velocity_ = mean_velocity_;  // the stretch predicts with the mean motion
+        f.T_cw = velocity_ ? *velocity_ * last_->T_cw : last_->T_cw;
+        if (velocity_ && settings_.predicted_velocity_decay_s > 0) {
+          const double decay = std::exp(-(f.timestamp - last_->timestamp) / settings_.predicted_velocity_decay_s);
+          *velocity_ = scaledMotion(*velocity_, decay);
+          if (mean_velocity_) *mean_velocity_ = scaledMotion(*mean_velocity_, decay);
+        }
         std::fill(f.points.begin(), f.points.end(), nullptr);
         std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
       } else if (followsMeasuredFrame(f)) {
-        velocity_ = f.T_cw * last_->T_cw.inverse();
+        measureVelocity(f);
       }
       for (std::size_t i = 0; i < f.size(); ++i)
         if (f.outlier[i]) f.points[i] = nullptr;
@@ -245,8 +251,8 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
       // A velocity only between consecutive measured frames: after a loss the last tracked frame is an older one,
       // and after a weak stretch its pose is a prediction, whose difference to this measured pose (a relocalisation
       // after people blocked the view) is the prediction's error, not a motion.
-      if (followsMeasuredFrame(f)) velocity_ = f.T_cw * last_->T_cw.inverse();
-      else velocity_.reset();
+      if (followsMeasuredFrame(f)) measureVelocity(f);
+      else resetVelocity();
       if (needKeyFrame(f, r.inliers)) {
         createKeyFrame(f);
         r.keyframe = true;
@@ -269,7 +275,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
             "local-map inliers",
             f.id, f.timestamp, f.size(), f.excluded, matched, r.inliers);
       }
-      velocity_.reset();
+      resetVelocity();
       // The old map stays in the atlas for relocalisation and merging; the new one starts where the camera was last
       // seen, so that the trajectory stays in one frame until a merge puts the new map in its true place.
       if (settings_.new_map_on_loss && startNewMap(f)) {
@@ -307,6 +313,32 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
     last_T_c_ref_ = rec.T_c_ref;
   }
   return r;
+}
+
+void Tracker::measureVelocity(const Frame& f) {
+  // The motion model searches from the last motion (a turn that speeds up is followed at once), predicted poses go
+  // on with the mean of the last velocity_frames motions (tracking.velocity_frames).
+  recent_motions_.push_back(f.T_cw * last_->T_cw.inverse());
+  while (static_cast<int>(recent_motions_.size()) > std::max(1, settings_.velocity_frames)) recent_motions_.pop_front();
+  Eigen::Vector3d rotation = Eigen::Vector3d::Zero(), translation = Eigen::Vector3d::Zero();
+  for (const auto& m : recent_motions_) {
+    const Eigen::AngleAxisd turn(m.rotation());
+    rotation += turn.angle() * turn.axis();
+    translation += m.translation();
+  }
+  const double n = static_cast<double>(recent_motions_.size());
+  rotation /= n;
+  Eigen::Isometry3d v = Eigen::Isometry3d::Identity();
+  if (rotation.norm() > 0) v.linear() = Eigen::AngleAxisd(rotation.norm(), rotation.normalized()).toRotationMatrix();
+  v.translation() = translation / n;
+  velocity_ = recent_motions_.back();
+  mean_velocity_ = v;
+}
+
+void Tracker::resetVelocity() {
+  velocity_.reset();
+  mean_velocity_.reset();
+  recent_motions_.clear();
 }
 
 bool Tracker::jumpedFromPrediction(const Frame& f, const Eigen::Isometry3d& prediction) const {

@@ -2,6 +2,7 @@
 // Tracking: estimates the pose of every frame against the map (constant-velocity prediction and search by
 // projection, else the reference keyframe by descriptors, then the local map), decides keyframes, and
 // relocalises (PnP-RANSAC against keyframes) when lost. States: NotInitialized -> Ok <-> Lost.
+#include <deque>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -68,8 +69,11 @@ class Tracker {
   Eigen::Isometry3d recordPose(std::size_t k) const;
   int lostEvents() const { return lost_events_; }
   int weakEvents() const { return weak_events_; }  // times good tracking became weak
-  // The constant-velocity motion into the last tracked frame (none after a loss or a relocalisation).
+  // The constant-velocity motion into the last tracked frame (none after a loss or a relocalisation); in a weak
+  // stretch, the mean motion it predicts with (tracking.velocity_frames), decaying.
   const std::optional<Eigen::Isometry3d>& velocity() const { return velocity_; }
+  // The mean motion between the last measured poses, up to tracking.velocity_frames of them.
+  const std::optional<Eigen::Isometry3d>& meanVelocity() const { return mean_velocity_; }
   // Re-anchors the last frame to its reference keyframe's current pose (ORB-SLAM's UpdateLastFrame); track() calls
   // it first. Public for tests.
   void updateLastFrame();
@@ -113,6 +117,9 @@ class Tracker {
   // The frame's pose left the motion model's prediction further than a hand-held camera moves in that time
   // (tracking.max_jump_m, max_jump_deg).
   bool jumpedFromPrediction(const Frame& f, const Eigen::Isometry3d& prediction) const;
+  // The motion from the last frame to f (both measured) becomes the velocity, and joins the mean velocity.
+  void measureVelocity(const Frame& f);
+  void resetVelocity();
   // The last frame is the one just before f, and its pose was measured: their difference is a motion.
   bool followsMeasuredFrame(const Frame& f) const {
     return last_ && last_->id + 1 == f.id && frames_since_measured_ == 0;
@@ -141,7 +148,9 @@ class Tracker {
   KeyFramePtr reference_;
   std::vector<KeyFrame*> local_keyframes_;
   std::vector<MapPointPtr> local_points_;
-  std::optional<Eigen::Isometry3d> velocity_;
+  std::optional<Eigen::Isometry3d> velocity_;       // the last motion between two measured poses
+  std::optional<Eigen::Isometry3d> mean_velocity_;  // the mean of recent_motions_
+  std::deque<Eigen::Isometry3d> recent_motions_;    // between consecutive measured poses, the newest last
   std::uint64_t last_keyframe_frame_ = 0, last_relocalisation_frame_ = 0;
   std::vector<TrackedFrameRecord> records_;
   Eigen::Isometry3d last_T_c_ref_ = Eigen::Isometry3d::Identity();  // the last frame relative to its reference

@@ -145,12 +145,12 @@ struct TrackingSettings {
   // was pulled by points on something moving, e.g. a person filling the view whose edges passed the checks. The
   // frame is weak and keeps the prediction. 0: never.
   double max_jump_m = 0.05;
+  double max_jump_deg = 3.0;
   // The poses that weak tracking predicts without a measurement of their own go on with the mean motion between
   // consecutive measured poses over this many frames, not the last one: facing a flat wall (turning and sliding
   // look alike) two poses can each be centimetres off, and their difference run the predictions away at metres per
   // second. The motion model's search, and the bound on jumps, use the last motion.
   int velocity_frames = 5;
-  double max_jump_deg = 3.0;
   // While poses are predicted (weak tracking without a pose of its own), the motion model's velocity decays with this
   // time constant: over a long blind stretch the camera's motion is unknown, and a constant velocity carried on for
   // seconds runs far off (a hand-held camera turns and stops). 0: constant velocity.

@@ -220,6 +220,42 @@ TEST(Foundations, APoseFarFromTheMotionModelsPredictionIsNotTaken) {
   EXPECT_LT((gated.T_cw.translation() - prediction.translation()).norm(), 1e-9) << "not the prediction";
 }
 
+TEST(Foundations, WithoutAVelocityAPoseFarFromTheLastOneIsNotTaken) {
+  // The first measured pose after a weak stretch gives no velocity (AVelocityIsMeasuredOnlyBetweenTwoMeasuredPoses),
+  // so the next frame has no motion model's prediction: it is predicted where the camera was last seen, and a pose
+  // far from there (points on a person filling the view pulled it) is refused as well. Frames 0-3, two blind frames,
+  // frame 10, then the sequence's last frame, well over max_jump_m away.
+  struct Outcome {
+    Tracker::Result result;
+    Eigen::Isometry3d last_pose;  // frame 10's, as the map puts it when the last frame is tracked
+    bool had_velocity = true;
+  };
+  auto run = [](const TrackingSettings& settings) {
+    TrackerRig rig(settings);
+    std::uint64_t id = 0;
+    Outcome out;
+    rig.trackFirstFrames(4, id);
+    rig.trackBlindFrames(2, rig.ds.load(4).timestamp, 4, id);
+    EXPECT_EQ(rig.tracker.track(rig.frame(10, id++)).state, TrackingState::Ok);
+    rig.mapper.processQueued();
+    out.had_velocity = rig.tracker.velocity().has_value();
+    out.result = rig.tracker.track(rig.frame(rig.ds.size() - 1, id++));
+    out.last_pose = rig.tracker.recordPose(rig.tracker.records().size() - 2);
+    return out;
+  };
+  TrackingSettings unbounded;
+  unbounded.max_jump_m = unbounded.max_jump_deg = 0;
+  const Outcome free = run(unbounded);
+  ASSERT_FALSE(free.had_velocity) << "the rig must reach the frame without a velocity";
+  ASSERT_EQ(free.result.state, TrackingState::Ok);
+  const double jump_m = (free.result.T_cw.inverse().translation() - free.last_pose.inverse().translation()).norm();
+  const TrackingSettings bounded;
+  ASSERT_GT(jump_m, 1.5 * bounded.max_jump_m);
+  const Outcome gated = run(bounded);
+  EXPECT_EQ(gated.result.state, TrackingState::Weak);
+  EXPECT_LT((gated.result.T_cw.translation() - gated.last_pose.translation()).norm(), 1e-9) << "not the last pose";
+}
+
 TEST(Foundations, PointsOnMovingObjectsAreCulledByLocalMappingNotByTracking) {
   TrackerRig rig;
   ASSERT_EQ(rig.tracker.track(rig.frame(0, 0)).state, TrackingState::Ok);

@@ -140,10 +140,10 @@ struct TrackingSettings {
   // than this, its keypoints without depth become temporary points at infinity: matched in the next frame they
   // measure its rotation (translation stays the map points' and the motion model's). 0: never.
   int far_points_below_inliers = 100;
-  // A hand-held camera cannot leave its constant-velocity prediction by much within one frame: a pose that does
-  // (by more than max_jump_m or max_jump_deg, times the square root of the frames since the last measured pose)
-  // was pulled by points on something moving, e.g. a person filling the view whose edges passed the checks. The
-  // frame is weak and keeps the prediction. 0: never.
+  // A hand-held camera cannot leave its constant-velocity prediction (without a velocity yet: its last pose) by much
+  // within one frame: a pose that does (by more than max_jump_m or max_jump_deg, times the square root of the frames
+  // since the last measured pose) was pulled by points on something moving, e.g. a person filling the view whose
+  // edges passed the checks. The frame is weak and keeps the prediction. 0: never.
   double max_jump_m = 0.05;
   double max_jump_deg = 3.0;
   // The poses that weak tracking predicts without a measurement of their own go on with the mean motion between

@@ -71,7 +71,7 @@ std::vector<Setting> declare() {
               "this many frames (1: the last motion)"),
       real("tracking", "max_jump_m", ILSLAM_FIELD(tracking.max_jump_m), closed(0, 100), "m",
            "a pose further than this (times the square root of the frames since a measured one) from the motion "
-           "model's prediction is not taken: the frame is weak (0: never)"),
+           "model's prediction (without a velocity: the last pose) is not taken: the frame is weak (0: never)"),
       real("tracking", "max_jump_deg", ILSLAM_FIELD(tracking.max_jump_deg), closed(0, 180), "deg",
            "... or turned further than this from it"),
       real("tracking", "predicted_velocity_decay_s", ILSLAM_FIELD(tracking.predicted_velocity_decay_s), closed(0, 3600),

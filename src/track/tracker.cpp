@@ -192,8 +192,11 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
       matched = relocalise(f);
       r.relocalised = matched;
     }
-    const std::optional<Eigen::Isometry3d> prediction =
-        velocity_ && last_ ? std::optional<Eigen::Isometry3d>(*velocity_ * last_->T_cw) : std::nullopt;
+    // Without a velocity (a map's first frames, the first measured frame after a weak stretch) the camera is
+    // predicted where it was last seen: a pose that jumps from there is as suspect as one from the motion model's.
+    std::optional<Eigen::Isometry3d> prediction;
+    if (last_ && velocity_) prediction = *velocity_ * last_->T_cw;
+    else if (last_ && had_track && !time_gap) prediction = last_->T_cw;
     if (!matched && had_track) matched = (velocity_ && trackWithMotionModel(f)) || trackReferenceKeyFrame(f);
     if (matched) r.inliers = trackLocalMap(f);
     bool jumped = false;  // matched the map, but the pose is refused

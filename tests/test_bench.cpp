@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <set>
 
@@ -297,6 +298,46 @@ TEST(BenchRun, CellsRunAsProcessesAndOnlyMissingOrChangedOnesRunAgain) {
   r = runSuite(s, o);
   EXPECT_EQ(r.ran, 1u);
   EXPECT_EQ(r.cells[0].stats.value("frames", 0), 5);
+}
+
+TEST(BenchRun, ASequenceFromAnOlderGeneratorIsRenderedAgain) {
+  // The bench keeps rendered sequences by name; one that an older generator rendered (meta.json's
+  // generator_version) must not be taken for what today's sim renders.
+  test::TempDir data, out;
+  Suite s;
+  s.name = "regenerate";
+  SequenceSpec q;
+  q.name = "static";
+  q.sim_preset = "static_xyz";
+  q.seconds = 0.2;
+  s.sequences = {q};
+  s.methods = {{"points", {"--no-dynamic", "--lines", "never"}}};
+  s.max_frames = 2;
+  BenchOptions o;
+  o.program = ILSLAM_CLI;
+  o.data_dir = data.path();
+  o.out_dir = out.path();
+  o.shared_dir = test::sharedDir();
+  const std::filesystem::path seq = data.path() / q.renderedName();
+  auto version = [&] {
+    std::ifstream in(seq / "meta.json");
+    return nlohmann::json::parse(in).value("generator_version", 0);
+  };
+  runSuite(s, o);
+  ASSERT_EQ(version(), sim::kGeneratorVersion);
+  std::ofstream(seq / "marker") << "rendered by the first run\n";
+  runSuite(s, o);
+  EXPECT_TRUE(std::filesystem::exists(seq / "marker")) << "a current sequence was rendered again";
+  nlohmann::json meta;
+  {
+    std::ifstream in(seq / "meta.json");
+    meta = nlohmann::json::parse(in);
+  }
+  meta["generator_version"] = sim::kGeneratorVersion - 1;
+  std::ofstream(seq / "meta.json") << meta.dump();
+  runSuite(s, o);
+  EXPECT_FALSE(std::filesystem::exists(seq / "marker")) << "an older generator's sequence was kept";
+  EXPECT_EQ(version(), sim::kGeneratorVersion);
 }
 
 TEST(BenchRun, AMethodWithTheDetectorButNoModelStopsTheBenchBeforeAnyCellRuns) {

@@ -91,7 +91,7 @@ TEST(HardTracking, ACloseWalkerFillingTheViewLeavesNoFrameWithoutAPose) {
       t.posed, t.frames, t.lost_events, 1e3 * t.ate, 1e3 * t.median_second, 1e3 * t.worst_second);
   EXPECT_EQ(t.posed, t.frames - 1);  // all but the first: the map starts on the second frame
   EXPECT_EQ(t.lost_events, 0u);
-  EXPECT_LT(t.ate, 0.007);                         // measured 4.9 mm (5.3 before the near-point bound)
+  EXPECT_LT(t.ate, 0.007);                         // measured 5.5 mm (generator version 2; 4.9 on version 1)
   EXPECT_LT(t.worst_second, 3 * t.median_second);  // no stretch that drifts away (issue 17's bar)
 }
 
@@ -105,10 +105,11 @@ TEST(HardTracking, PeopleInViewFromTheFirstFrameStayOutOfTheMap) {
       "worst %.1f mm\n",
       t.posed, t.frames, t.lost_events, 1e3 * t.ate, 1e3 * t.median_second, 1e3 * t.worst_second);
   EXPECT_EQ(t.posed, t.frames - 1);
-  EXPECT_EQ(t.lost_events, 0u);
-  // Measured 12.7 mm (16.5 before the near-point bound and the interpolation that follows both ends of a weak
-  // stretch; 172 mm before far points and the local-map fallback).
-  EXPECT_LT(t.ate, 0.016);
+  // The walkers hide most of the room for the first second; when they leave (frame 44) the view is one the map
+  // never saw, relocalisation has nothing to find, and a new map starts there (one lost event, every frame posed).
+  EXPECT_LE(t.lost_events, 1u);
+  // Measured 18.0 mm on generator version 2 (12.7 mm on version 1, where the people stood nearer the camera).
+  EXPECT_LT(t.ate, 0.021);
   EXPECT_LT(t.worst_second, 3 * t.median_second);
 }
 

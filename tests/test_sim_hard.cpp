@@ -10,6 +10,7 @@
 #include "helpers/temp_dir.hpp"
 #include "io/trajectory_io.hpp"
 #include "io/tum_dataset.hpp"
+#include "sim/actors.hpp"
 #include "sim/camera_motion.hpp"
 #include "sim/cutouts.hpp"
 #include "sim/photo_people.hpp"
@@ -55,7 +56,7 @@ cv::Mat mask(const fs::path& dir, const TumDataset& ds, std::size_t k) {
 TEST(SimHard, CloseWalkerBoxesCoverMostOfTheImageForOverASecond) {
   if (!haveShared()) GTEST_SKIP() << "../shared not found (person photos)";
   test::TempDir dir;
-  SimOptions o = hardOptions("close_walkers", 4.0);
+  SimOptions o = hardOptions("close_walkers", 15.0);
   o.rgb_sensor.enabled = false;  // coverage only: skip the sensor work
   o.depth_sensor.enabled = false;
   const SimResult r = renderSequence(o, dir.path());
@@ -63,17 +64,52 @@ TEST(SimHard, CloseWalkerBoxesCoverMostOfTheImageForOverASecond) {
       "close_walkers: masks: max %.1f %%, longest stretch >= 60 %% %.2f s; boxes: max %.1f %%, longest "
       "stretch >= 60 %% %.2f s\n",
       100 * r.max_coverage, r.longest_over_60_s, 100 * r.max_box_coverage, r.longest_box_over_60_s);
-  // The issue's measure is boxes over 60 % of the image for a second or more. Reached so far (docs/sim.md): boxes
-  // up to 78 %, over 60 % for 0.44 s; masks up to 57 %. TODO(issue 17): longer stands facing the camera, then 1.0.
-  EXPECT_GE(r.longest_box_over_60_s, 0.3);
+  // The issue's measure: boxes over 60 % of the image for a second or more. 15 s, so that the camera's real path
+  // moves towards the people standing close: before they kept their distance from it, the masks covered the whole
+  // image for seconds (max 100 %).
+  EXPECT_GE(r.longest_box_over_60_s, 1.0);
   EXPECT_GE(r.max_box_coverage, 0.6);
-  EXPECT_GE(r.max_coverage, 0.5);
-  EXPECT_LE(r.max_coverage, 0.95);  // a person, not a wall of pixels
+  EXPECT_GE(r.max_coverage, 0.6);
+  EXPECT_LE(r.max_coverage, 0.95);  // people, not a wall of pixels
   // The masks agree with the reported coverage.
   const auto ds = TumDataset::open(dir.path());
   int over_half = 0;
   for (std::size_t k = 0; k < ds.size(); ++k) over_half += cv::countNonZero(mask(dir.path(), ds, k)) >= 0.5 * 320 * 240;
   EXPECT_GE(over_half, 10);
+}
+
+TEST(SimHard, AStandingWalkerKeepsItsDistanceWhenTheCameraComesAtIt) {
+  // Close stands are planned around the camera's start; a real path that then moves the camera 0.3 m towards the
+  // standing person put the lens inside them (the whole image one person for seconds, 5 of 7 harder 15 s
+  // sequences). Seen from where the camera is, the person steps back to keep_from_camera_m along the line of sight.
+  const StageArea area{-1.5, 1.5, 0.5, 3.0};
+  WalkStyle st;
+  st.realistic = true;
+  st.first_close_s = 0;  // walker 0 comes close at once
+  st.close_min_m = 0.36, st.close_max_m = 0.52;
+  st.camera_xy = {0, -0.3}, st.camera_dir = {0, 1};
+  for (const double keep : {0.0, 0.36}) {
+    st.keep_from_camera_m = keep;
+    const WalkPath w = WalkPath::realistic(area, st, 10.0, 0.0, 0, 7);
+    const WalkPath::Leg* stand = nullptr;
+    for (const auto& l : w.legs())
+      if (!stand && (l.to - l.from).norm() < 1e-9 && (l.from - st.camera_xy).norm() < 0.6) stand = &l;
+    ASSERT_NE(stand, nullptr) << "no close stand";
+    const double t = 0.5 * (stand->t0 + stand->t1);
+    const Eigen::Vector2d planned = w.position(t);
+    EXPECT_LT((w.positionSeenFrom(t, st.camera_xy) - planned).norm(), 1e-12) << "from the start: as planned";
+    const Eigen::Vector2d camera = st.camera_xy + 0.3 * (planned - st.camera_xy).normalized();
+    ASSERT_LT((planned - camera).norm(), 0.25);
+    const Eigen::Vector2d seen = w.positionSeenFrom(t, camera);
+    if (keep == 0) {
+      EXPECT_LT((seen - planned).norm(), 1e-12) << "no limit: as planned";
+      continue;
+    }
+    EXPECT_NEAR((seen - camera).norm(), keep, 1e-9);
+    const Eigen::Vector2d a = (planned - camera).normalized(), b = (seen - camera).normalized();
+    EXPECT_NEAR(a.x() * b.y() - a.y() * b.x(), 0, 1e-9) << "not along the line of sight";
+    EXPECT_GT(a.dot(b), 0);
+  }
 }
 
 TEST(SimHard, PeopleAreInViewInTheFirstFrame) {

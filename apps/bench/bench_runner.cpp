@@ -72,10 +72,19 @@ std::string lastLine(const fs::path& file) {
   return last;
 }
 
-// Renders a sim sequence unless a complete one is there; into NAME.partial first, so that an interrupted
-// render is never taken for a sequence.
+// The generator version a rendered sequence's meta.json records (0: none, or no readable meta.json).
+int renderedGeneratorVersion(const fs::path& dir) {
+  std::ifstream in(dir / "meta.json");
+  const nlohmann::json meta = nlohmann::json::parse(in, nullptr, false);
+  if (!meta.is_object()) return 0;
+  const auto v = meta.find("generator_version");
+  return v != meta.end() && v->is_number_integer() ? v->get<int>() : 0;
+}
+
+// Renders a sim sequence unless a complete one of this generator is there; into NAME.partial first, so that an
+// interrupted render is never taken for a sequence.
 void renderIfMissing(const SequenceSpec& spec, const fs::path& dir, const BenchOptions& o) {
-  if (fs::exists(dir / "meta.json")) return;
+  if (fs::exists(dir / "meta.json") && renderedGeneratorVersion(dir) == sim::kGeneratorVersion) return;
   sim::SimOptions so;
   sim::applyPreset(spec.sim_preset, so);
   so.seconds = spec.seconds;

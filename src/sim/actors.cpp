@@ -70,6 +70,13 @@ Eigen::Vector2d WalkPath::position(double t) const {
   return l.from + a * (l.to - l.from);
 }
 
+Eigen::Vector2d WalkPath::positionSeenFrom(double t, const Eigen::Vector2d& camera) const {
+  const Eigen::Vector2d xy = position(t), away = xy - camera;
+  const double d = away.norm();
+  if (keep_from_camera_m_ <= 0 || d >= keep_from_camera_m_ || d < 1e-9) return xy;
+  return camera + away * (keep_from_camera_m_ / d);
+}
+
 double WalkPath::distance(double t) const {
   const std::size_t k = legAt(legs_, t);
   const Leg& l = legs_[k];
@@ -141,7 +148,7 @@ class ArticulatedPerson : public Actor {
         phase_(uniform01(mix64(seed)) * 6.28),
         scale_(0.93 + 0.14 * uniform01(mix64(seed + 1))) {}
 
-  void emit(double t, const V3&, std::vector<Quad>& out) const override {
+  void emit(double t, const V3& viewer, std::vector<Quad>& out) const override {
     BodyPose p;
     V3 root;
     double yaw;
@@ -158,7 +165,7 @@ class ArticulatedPerson : public Actor {
       p.elbow_l = p.elbow_r = 0.6;
       p.head_yaw = 0.35 * std::sin(0.25 * t + phase_);
     } else {
-      const Eigen::Vector2d xy = path_->position(t);
+      const Eigen::Vector2d xy = path_->positionSeenFrom(t, viewer.head<2>());
       yaw = path_->heading(t) - M_PI / 2;  // the body's forward axis is +y
       const double stride = 1.3;           // metres per gait cycle
       const double phi = 2 * M_PI * path_->distance(t) / stride + phase_;
@@ -257,7 +264,7 @@ class BillboardPerson : public Actor {
   }
 
   void emit(double t, const V3& viewer, std::vector<Quad>& out) const override {
-    const Eigen::Vector2d xy = path_->position(t);
+    const Eigen::Vector2d xy = path_->positionSeenFrom(t, viewer.head<2>());
     // Face the camera (turning about the vertical only), so the photo is always seen from the front.
     Eigen::Vector2d to_viewer = Eigen::Vector2d(viewer.x(), viewer.y()) - xy;
     if (to_viewer.norm() < 1e-6) to_viewer = Eigen::Vector2d(0, -1);

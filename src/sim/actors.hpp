@@ -23,10 +23,14 @@ class WalkPath {
   };
   WalkPath(const StageArea& area, double duration, double start_time, bool start_left, std::uint64_t seed);
   // Walks as people walk in the TUM recordings (walk_styles.cpp): 1.0-1.5 m/s, stops, turns, some walkers
-  // coming up to 0.55-0.9 m in front of the camera and standing there (they then fill 60-70 % of the image).
+  // coming up close in front of the camera (WalkStyle::close_min_m .. close_max_m) and standing there.
   static WalkPath realistic(const StageArea& area, const WalkStyle& style, double duration, double start_time,
                             int walker, std::uint64_t seed);
   Eigen::Vector2d position(double t) const;
+  // Where the walker is seen from a camera at `camera` (floor plane): the path's position, stepped back along the
+  // line of sight to keep at least keep_from_camera_m (people do not let a camera come at them; a path planned
+  // around the camera's start would otherwise put the lens inside a person once the camera moves).
+  Eigen::Vector2d positionSeenFrom(double t, const Eigen::Vector2d& camera) const;
   double heading(double t) const;   // yaw of the walking direction (rad, 0 = +x)
   double distance(double t) const;  // metres walked since the start (drives the gait)
   bool moving(double t) const;
@@ -37,6 +41,7 @@ class WalkPath {
   void measureDistances();
   std::vector<Leg> legs_;
   std::vector<double> distance_at_leg_;
+  double keep_from_camera_m_ = 0;  // 0: the path as planned
 };
 
 class Actor {
@@ -68,6 +73,8 @@ struct WalkStyle {
   double close_prob = 0.0;                  // probability that a crossing is replaced by a visit close to the camera
   double first_close_s = -1;                // >= 0: walker 1 starts a close visit at once (for short sequences)
   double close_min_m = 0.55, close_max_m = 0.85;  // distance of a close visit from the camera (floor plane)
+  // Walkers keep at least this far from the camera's true position (floor plane; 0: no limit).
+  double keep_from_camera_m = 0.0;
   double close_stand_min_s = 1.2, close_stand_max_s = 2.5;
   Eigen::Vector2d camera_xy{0, -0.3};  // the camera's start position on the floor plane
   Eigen::Vector2d camera_dir{0, 1};    // and its viewing direction there (unit)

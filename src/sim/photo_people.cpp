@@ -60,7 +60,7 @@ class PhotoPerson : public Actor {
   }
 
   void emit(double t, const V3& viewer, std::vector<Quad>& out) const override {
-    const Eigen::Vector2d xy = path_->position(t);
+    const Eigen::Vector2d xy = path_->positionSeenFrom(t, viewer.head<2>());
     Eigen::Vector2d to_viewer = viewer.head<2>() - xy;
     if (to_viewer.norm() < 1e-6) to_viewer = Eigen::Vector2d(0, -1);
     to_viewer.normalize();

@@ -98,10 +98,13 @@ void setHardEffects(SimOptions& o, bool on) {
   // Every person of the photos, also the small pedestrians of vtest_200.png (about 100 px tall).
   o.cutout_min_height = on ? 80 : 200;
   o.cutout_max_count = on ? 32 : 6;
-  // Close visits end 0.36-0.52 m in front of the camera (floor distance to the body's middle plane; the chest,
-  // 0.1 m nearer, is then inside the Kinect's 0.5 m minimum range): the mask covers about 60 % of the image.
-  o.actors.walk.close_min_m = on ? 0.36 : 0.55;
-  o.actors.walk.close_max_m = on ? 0.52 : 0.85;
+  // Close visits end 0.55-0.75 m in front of the camera (floor distance to the body's middle plane): the person
+  // then covers 60-80 % of the image (issue 17: "up to 60-70 % for a second or more"); at 0.36-0.52 m it was
+  // 90-100 %, nothing static in view for seconds. The stands are planned around the camera's start; the real
+  // paths move the camera up to 0.3 m towards a standing person, so people keep the nearest stand's distance.
+  o.actors.walk.close_min_m = 0.55;
+  o.actors.walk.close_max_m = on ? 0.75 : 0.85;
+  o.actors.walk.keep_from_camera_m = on ? 0.55 : 0.0;
 }
 
 void applyPreset(const std::string& name, SimOptions& o) {

@@ -160,6 +160,7 @@ nlohmann::ordered_json settingsJson(const SimOptions& o) {
             {"people_at_start", o.actors.walk.start_in_view},
             {"close_prob", o.actors.walk.close_prob},
             {"first_close", o.actors.walk.first_close_s >= 0},
+            {"keep_from_camera_m", o.actors.walk.keep_from_camera_m},
             {"projector_shadow", d.projector_shadow},
             {"fattening_px", d.fattening_px},
             {"ir_dropout", d.ir_dropout},
@@ -551,6 +552,7 @@ SimResult renderSequence(const SimOptions& options, const fs::path& out, const P
                   "ground truth trajectory\nfile: '" + source + "'\ncamera-to-world pose of the RGB optical frame");
 
   nlohmann::ordered_json meta{{"generator", "ilslam sim"},
+                              {"generator_version", kGeneratorVersion},
                               {"settings", settingsJson(o)},
                               {"rgb_frames", n_rgb},
                               {"depth_frames", n_depth},

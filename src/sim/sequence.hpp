@@ -101,6 +101,12 @@ struct SimResult {
 
 using ProgressCallback = std::function<void(std::size_t done, std::size_t total)>;
 
+// Written to meta.json as "generator_version"; raised whenever the same options render different files, so that
+// sequences rendered by an older generator (e.g. `ilslam bench`'s cache) are rendered again.
+// 2: the harder presets' close stands at 0.55-0.75 m (were 0.36-0.52), walkers keep 0.55 m from the camera's
+// true position.
+constexpr int kGeneratorVersion = 2;
+
 // Renders the sequence into `out` (created; existing files of the same names are replaced). Deterministic: the
 // same options give byte-identical files. Throws std::invalid_argument / InputError for bad options or inputs.
 SimResult renderSequence(const SimOptions& options, const std::filesystem::path& out,

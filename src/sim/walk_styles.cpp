@@ -17,6 +17,7 @@ WalkPath WalkPath::realistic(const StageArea& a, const WalkStyle& st, double dur
     throw std::invalid_argument("walk path: speeds must be positive, min <= max");
   Rng rng(seed);
   WalkPath w;
+  w.keep_from_camera_m_ = st.keep_from_camera_m;
   const double mid = 0.5 * (a.x_min + a.x_max), half = 0.5 * (a.x_max - a.x_min);
   const double side = walker % 2 == 0 ? -1.0 : 1.0;
   auto stageY = [&] { return rng.uniform(a.y_min, a.y_max); };
@@ -45,7 +46,7 @@ WalkPath WalkPath::realistic(const StageArea& a, const WalkStyle& st, double dur
     const bool scheduled = first && walker == 0 && st.first_close_s >= 0;
     if (scheduled || rng.uniform() < st.close_prob) {
       // Up to the camera, standing there (looking at something on the desk behind it, talking to the operator),
-      // then away to a side: 60-70 % of the image for the stand.
+      // then away to a side: 60-80 % of the image for the stand.
       if (scheduled && st.first_close_s > 0) pause(st.first_close_s);
       const Eigen::Vector2d q =
           st.camera_xy + rng.uniform(st.close_min_m, st.close_max_m) * dir + rng.uniform(-0.1, 0.1) * across;

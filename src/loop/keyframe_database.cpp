@@ -114,9 +114,11 @@ std::vector<KeyFramePtr> KeyFrameDatabase::relocalisationCandidates(const BowVec
   std::vector<KeyFramePtr> out = bestOfGroups(scored, starters);
   if (best_single <= 0) return out;
   std::vector<std::pair<double, KeyFramePtr>> singles;  // in id order, so equal scores keep a fixed order
-  for (const auto& [kf, entry] : scored)
-    if (std::none_of(out.begin(), out.end(), [&](const KeyFramePtr& c) { return c.get() == kf; }))
+  for (const auto& [kf, entry] : scored) {
+    const KeyFrame* candidate = kf;  // a lambda may not name a structured binding before C++20
+    if (std::none_of(out.begin(), out.end(), [candidate](const KeyFramePtr& c) { return c.get() == candidate; }))
       singles.push_back(entry);
+  }
   const std::size_t n = std::min<std::size_t>(singles.size(), static_cast<std::size_t>(best_single));
   std::partial_sort(singles.begin(), singles.begin() + static_cast<std::ptrdiff_t>(n), singles.end(),
                     [](const auto& a, const auto& b) { return a.first > b.first; });

@@ -84,7 +84,7 @@ int renderedGeneratorVersion(const fs::path& dir) {
 // Renders a sim sequence unless a complete one of this generator is there; into NAME.partial first, so that an
 // interrupted render is never taken for a sequence.
 void renderIfMissing(const SequenceSpec& spec, const fs::path& dir, const BenchOptions& o) {
-  if (fs::exists(dir / "meta.json") && renderedGeneratorVersion(dir) == sim::kGeneratorVersion) return;
+  if (renderedGeneratorVersion(dir) == sim::kGeneratorVersion) return;
   sim::SimOptions so;
   sim::applyPreset(spec.sim_preset, so);
   so.seconds = spec.seconds;

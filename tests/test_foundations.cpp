@@ -27,6 +27,9 @@ namespace {
 
 const fs::path& staticSequence() { return test::renderedSequence("static_xyz", 2.0); }
 
+// The image strip that AWeakFramesOwnPoseIsInterpolatedWithTheStretch keeps of a frame (a few dozen inliers).
+constexpr int kStripX = 280, kStripWidth = 56;
+
 // A tracker on its own map, local mapping inline (processQueued), fed frames of the static sequence.
 struct TrackerRig {
   SensorModel sensor = test::fr3Sensor();
@@ -191,6 +194,54 @@ TEST(Foundations, AWeakStretchFollowsLaterCorrectionsOfBothItsEnds) {
     EXPECT_NEAR((moved_by - (1 - share) * shift).norm(), 0, 1e-6) << "record " << k << ", share " << share;
   }
   EXPECT_NEAR((rig.tracker.recordPose(kEnd).inverse().translation() - before[kEnd]).norm(), 0, 1e-9);
+}
+
+TEST(Foundations, AWeakFramesOwnPoseIsInterpolatedWithTheStretch) {
+  // Measured frames 0-3; frame 4 seen only through a narrow strip (few inliers: weak, with a pose of its own); two
+  // blind frames (predicted); frame 7 through the strip (weak with its own pose, found around the prediction); a
+  // blind frame; frame 10 measured. The whole stretch takes the poses interpolated between frames 3 and 10: a weak
+  // frame's own pose is no anchor (frame 7's, searched and bounded around a prediction that may be far off, confirms
+  // the prediction; frame 4's measured worse than the interpolation too).
+  // A good pose needs 60 inliers here, so that the strip's few dozen make a weak frame with a pose of its own.
+  TrackingSettings settings;
+  settings.min_local_map_inliers = 60;
+  TrackerRig rig(settings);
+  std::uint64_t id = 0;
+  auto trackStrip = [&](std::size_t i, double stamp) {
+    const RgbdFrame f = rig.ds.load(i);
+    cv::Mat gray;
+    cv::cvtColor(f.rgb, gray, cv::COLOR_BGR2GRAY);
+    cv::Mat narrow(gray.size(), gray.type(), cv::Scalar(0));
+    const cv::Rect kept(kStripX, 0, kStripWidth, gray.rows);
+    gray(kept).copyTo(narrow(kept));
+    const Tracker::Result r =
+        rig.tracker.track(std::make_unique<Frame>(id++, stamp, narrow, f.depth, cv::Mat(), rig.orb, &rig.sensor));
+    EXPECT_EQ(r.state, TrackingState::Weak) << "strip of frame " << i << ": " << r.inliers << " inliers";
+    EXPECT_FALSE(rig.tracker.records().back().predicted)
+        << "strip of frame " << i << " must keep its own pose: " << r.inliers << " inliers";
+    return rig.tracker.records().size() - 1;
+  };
+  ASSERT_NO_FATAL_FAILURE(rig.trackFirstFrames(4, id));
+  const std::size_t first_strip = trackStrip(4, rig.ds.load(4).timestamp);
+  double stamp = rig.trackBlindFrames(2, rig.ds.load(5).timestamp, 5, id);
+  const std::size_t after_prediction = trackStrip(7, stamp + 0.03);
+  stamp = rig.trackBlindFrames(1, stamp + 0.06, 8, id);
+  ASSERT_FALSE(HasFailure());
+  auto end = rig.frame(10, id++);
+  end->timestamp = stamp + 0.03;
+  ASSERT_EQ(rig.tracker.track(std::move(end)).state, TrackingState::Ok);
+  const auto& records = rig.tracker.records();
+  const std::size_t last = records.size() - 1;
+  for (std::size_t k = first_strip; k < last; ++k) {
+    EXPECT_EQ(records[k].interpolated_from, first_strip - 1) << "record " << k;
+    EXPECT_EQ(records[k].interpolated_to, last) << "record " << k;
+  }
+  // Frame 7's trajectory pose is the interpolation between frame 3 and frame 10.
+  const Eigen::Vector3d a = rig.tracker.recordPose(first_strip - 1).inverse().translation();
+  const Eigen::Vector3d b = rig.tracker.recordPose(last).inverse().translation();
+  const double share = records[after_prediction].interpolated_share;
+  EXPECT_NEAR((rig.tracker.recordPose(after_prediction).inverse().translation() - ((1 - share) * a + share * b)).norm(),
+              0, 1e-9);
 }
 
 TEST(Foundations, APoseFarFromTheMotionModelsPredictionIsNotTaken) {

@@ -304,7 +304,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
     f.reference = reference_;
   }
   records_.push_back(rec);
-  if (ok) interpolatePredictedRecords();
+  if (ok) interpolateWeakStretch();
   spdlog::debug("frame {} ({:.3f}) {}: {} keypoints, {} lines, {} inliers ({} lines){}", f.id, f.timestamp,
                 toString(f.mode), f.size(), f.lines.size(), r.inliers, r.line_inliers, r.keyframe ? ", keyframe" : "");
   for (std::size_t i = 0; i < f.size(); ++i) r.far_inliers += f.points[i] && f.points[i]->isFar() && !f.outlier[i];
@@ -361,13 +361,16 @@ bool Tracker::jumpedFromPrediction(const Frame& f, const Eigen::Isometry3d& pred
   return jumped;
 }
 
-void Tracker::interpolatePredictedRecords() {
-  // The motion model's poses of a weak stretch were the best guess while it lasted; once tracking is good again the
-  // stretch lies between two measured poses, and the trajectory takes the poses interpolated between them (by time:
-  // linear in position, slerp in rotation). Live outputs of those frames stayed the predictions.
+void Tracker::interpolateWeakStretch() {
+  // The poses of a weak stretch were the best guess while it lasted; once tracking is good again the stretch lies
+  // between two measured poses, and the trajectory takes the poses interpolated between them (by time: linear in
+  // position, slerp in rotation). Live outputs of those frames stayed the guesses. A weak frame's own pose (a dozen
+  // inliers) is no anchor: after a prediction it was searched and bounded around a pose that may be far off, and its
+  // few matches confirm that pose rather than correct it; before one, interpolating it too measured better
+  // (docs/generalisation.md, "Weak frames' own poses").
   const std::size_t end = records_.size() - 1;
   std::size_t first = end;
-  while (first > 0 && records_[first - 1].predicted) --first;
+  while (first > 0 && records_[first - 1].weak) --first;
   if (first == end || first == 0 || !records_[first - 1].tracked || !records_[first - 1].reference) return;
   const double ta = records_[first - 1].timestamp, tb = records_[end].timestamp;
   for (std::size_t k = first; k < end; ++k) {

@@ -103,9 +103,9 @@ class Tracker {
   bool relocaliseFromMatches(Frame& f, const KeyFrame& kf, const std::vector<MapPointPtr>& matches);
 
   void computeBoW(Frame& f) const;  // bag of words and direct index, when there is a vocabulary
-  // After a weak stretch ends in good tracking: its predicted poses become the interpolation between the measured
-  // poses before and after it.
-  void interpolatePredictedRecords();
+  // After a weak stretch ends in good tracking: its poses (predicted, or weak frames' own) become the interpolation
+  // between the measured poses before and after it.
+  void interpolateWeakStretch();
   int trackLocalMap(Frame& f);
   void updateLocalMap(Frame& f);
   // inliers: points and lines of the final pose (at least 16 for a keyframe); the ratio tests count points only.

@@ -27,9 +27,6 @@ namespace {
 
 const fs::path& staticSequence() { return test::renderedSequence("static_xyz", 2.0); }
 
-// The image strip that AWeakFramesOwnPoseIsInterpolatedWithTheStretch keeps of a frame (a few dozen inliers).
-constexpr int kStripX = 280, kStripWidth = 56;
-
 // A tracker on its own map, local mapping inline (processQueued), fed frames of the static sequence.
 struct TrackerRig {
   SensorModel sensor = test::fr3Sensor();
@@ -212,7 +209,7 @@ TEST(Foundations, AWeakFramesOwnPoseIsInterpolatedWithTheStretch) {
     cv::Mat gray;
     cv::cvtColor(f.rgb, gray, cv::COLOR_BGR2GRAY);
     cv::Mat narrow(gray.size(), gray.type(), cv::Scalar(0));
-    const cv::Rect kept(kStripX, 0, kStripWidth, gray.rows);
+    const cv::Rect kept(280, 0, 56, gray.rows);  // a 56 px strip: a few dozen inliers
     gray(kept).copyTo(narrow(kept));
     const Tracker::Result r =
         rig.tracker.track(std::make_unique<Frame>(id++, stamp, narrow, f.depth, cv::Mat(), rig.orb, &rig.sensor));

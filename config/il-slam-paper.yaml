@@ -37,6 +37,7 @@ tracking:
   weak_max_frames: 30
   weak_max_blind_frames: 90
   far_points_below_inliers: 100
+  good_with_far_inliers: 100
   velocity_frames: 5
   max_jump_m: 0.05
   max_jump_deg: 3

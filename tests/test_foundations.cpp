@@ -241,6 +241,50 @@ TEST(Foundations, AWeakFramesOwnPoseIsInterpolatedWithTheStretch) {
               0, 1e-9);
 }
 
+TEST(Foundations, AViewHeldInRotationByFarPointsTracksWellWithFewMapPoints) {
+  // The view through a window: most keypoints have no depth. Every frame has depth only in a 56 px strip, so the map
+  // has a few dozen points in view (a good pose needs 60 here) and the rest of the keypoints become far points,
+  // which hold the rotation. With tracking.good_with_far_inliers such frames track well and make keyframes, and so
+  // new map points from the strip's depth. Without it they are weak (or relocalised) and make no keyframe: the map
+  // never grows, and a camera turning on would run out of map points.
+  struct Outcome {
+    int weak = 0, keyframes = 0;
+  };
+  auto run = [](int good_with_far_inliers) {
+    TrackingSettings settings;
+    settings.min_local_map_inliers = 60;
+    settings.min_init_depth_keypoints = 20;
+    settings.good_with_far_inliers = good_with_far_inliers;
+    TrackerRig rig(settings);
+    Outcome out;
+    for (std::size_t i = 0; i < rig.ds.size(); ++i) {
+      const RgbdFrame f = rig.ds.load(i);
+      cv::Mat gray;
+      cv::cvtColor(f.rgb, gray, cv::COLOR_BGR2GRAY);
+      cv::Mat strip(f.depth.size(), f.depth.type(), cv::Scalar(0));
+      const cv::Rect kept(280, 0, 56, f.depth.rows);
+      f.depth(kept).copyTo(strip(kept));
+      const Tracker::Result r =
+          rig.tracker.track(std::make_unique<Frame>(i, f.timestamp, gray, strip, cv::Mat(), rig.orb, &rig.sensor));
+      rig.mapper.processQueued();
+      EXPECT_NE(r.state, TrackingState::Lost) << "frame " << i;
+      if (i == 0) continue;  // the map's first keyframe
+      out.weak += r.state == TrackingState::Weak;
+      out.keyframes += r.keyframe;
+      if (i == 2) {
+        EXPECT_GE(r.far_inliers, 300) << "the rig must give far points";
+      }
+    }
+    return out;
+  };
+  const Outcome counted = run(100);
+  EXPECT_EQ(counted.weak, 0);
+  EXPECT_GE(counted.keyframes, 2);
+  const Outcome uncounted = run(0);
+  EXPECT_GE(uncounted.weak, 10);
+  EXPECT_EQ(uncounted.keyframes, 0);
+}
+
 TEST(Foundations, APoseFarFromTheMotionModelsPredictionIsNotTaken) {
   // Frames 0-3, then the sequence's last frame: the camera is there well over max_jump_m from where the motion
   // model puts it, further than a hand-held camera moves in one frame (what points on a person filling the view

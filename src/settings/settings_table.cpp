@@ -66,6 +66,9 @@ std::vector<Setting> declare() {
       integer("tracking", "far_points_below_inliers", ILSLAM_FIELD(tracking.far_points_below_inliers), 0, kMany, "",
               "while the last frame tracked fewer map points, its keypoints without depth are matched as points at "
               "infinity (rotation only; 0: never)"),
+      integer("tracking", "good_with_far_inliers", ILSLAM_FIELD(tracking.good_with_far_inliers), 0, kMany, "",
+              "a frame with weak_min_inliers map points and this many far points among its inliers tracks well "
+              "(0: far points never count)"),
       integer("tracking", "velocity_frames", ILSLAM_FIELD(tracking.velocity_frames), 1, 30, "frames",
               "poses predicted by weak tracking go on with the mean motion between consecutive measured poses over "
               "this many frames (1: the last motion)"),

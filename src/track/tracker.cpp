@@ -210,6 +210,9 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
           f.id < last_relocalisation_frame_ + kRecentRelocalisationFrames && relocalisations_ > 0;
       ok = r.inliers >=
            (recently_relocalised ? kMinLocalMapInliersAfterRelocalisation : settings_.min_local_map_inliers);
+      // Far points measure the rotation, a few map points with depth the translation (tracking.good_with_far_inliers).
+      ok = ok || (!recently_relocalised && !r.relocalised && settings_.good_with_far_inliers > 0 &&
+                  r.inliers >= settings_.weak_min_inliers && farInliers(f) >= settings_.good_with_far_inliers);
     }
     // Weak tracking: too few inliers, or no pose at all (people fill the view, a blurred frame), shortly after good
     // tracking. The frame keeps a pose (its own when enough inliers support it, else the motion model's) and makes
@@ -305,9 +308,20 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   }
   records_.push_back(rec);
   if (ok) interpolateWeakStretch();
-  spdlog::debug("frame {} ({:.3f}) {}: {} keypoints, {} lines, {} inliers ({} lines){}", f.id, f.timestamp,
-                toString(f.mode), f.size(), f.lines.size(), r.inliers, r.line_inliers, r.keyframe ? ", keyframe" : "");
-  for (std::size_t i = 0; i < f.size(); ++i) r.far_inliers += f.points[i] && f.points[i]->isFar() && !f.outlier[i];
+  r.far_inliers = farInliers(f);
+  if (spdlog::should_log(spdlog::level::debug)) {
+    int without_depth = 0, keypoints_without_depth = 0;  // map points at keypoints the sensor gave no depth
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      if (f.depth[i] > 0) continue;
+      ++keypoints_without_depth;
+      without_depth += f.points[i] && !f.outlier[i] && !f.points[i]->isFar();
+    }
+    spdlog::debug(
+        "frame {} ({:.3f}) {}: {} keypoints ({} without depth), {} lines, {} inliers ({} lines, {} without depth, {} "
+        "far){}",
+        f.id, f.timestamp, toString(f.mode), f.size(), keypoints_without_depth, f.lines.size(), r.inliers,
+        r.line_inliers, without_depth, r.far_inliers, r.keyframe ? ", keyframe" : "");
+  }
   r.state = state_;
   r.T_cw = f.T_cw;
   if (rec.tracked) {
@@ -424,6 +438,12 @@ void Tracker::addFarPoints(Frame& last) const {
         last.descriptors.row(static_cast<int>(i)));
     last.outlier[i] = 0;
   }
+}
+
+int Tracker::farInliers(const Frame& f) {
+  int n = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) n += f.points[i] && f.points[i]->isFar() && !f.outlier[i];
+  return n;
 }
 
 void Tracker::createPointFromDepth(Frame& f, const KeyFramePtr& kf, std::size_t i) {

@@ -126,6 +126,7 @@ class Tracker {
   }
   // Temporary points at infinity for the last frame's keypoints without depth (tracking.far_points_below_inliers).
   void addFarPoints(Frame& last) const;
+  static int farInliers(const Frame& f);  // far points matched to f and kept by its pose
   // Lines of the last frame as projection candidates: its map lines, else lines made from its own depth
   // (temporary, like ORB-SLAM's visual-odometry points, not in the map).
   std::vector<MapLinePtr> lastFrameLines() const;

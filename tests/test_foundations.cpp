@@ -285,6 +285,47 @@ TEST(Foundations, AViewHeldInRotationByFarPointsTracksWellWithFewMapPoints) {
   EXPECT_EQ(uncounted.keyframes, 0);
 }
 
+TEST(Foundations, AViewWithoutDepthOrMapPointsKeepsItsRotationFromFarPointsAndIsNeverLost) {
+  // Frames 0-3 with depth only in a 56 px strip (a small map there); then the strip is covered and no frame has any
+  // depth: no map point in view, and only the far points (the keypoints without depth) are left. With
+  // tracking.good_with_far_inliers they hold each frame's rotation at the predicted position, and weak tracking goes
+  // on for as long as that lasts, well past weak_max_frames; without it tracking is lost after weak_max_frames.
+  auto run = [](int good_with_far_inliers) {
+    TrackingSettings settings;
+    settings.min_init_depth_keypoints = 20;
+    settings.good_with_far_inliers = good_with_far_inliers;
+    TrackerRig rig(settings);
+    const cv::Rect strip(280, 0, 56, 480);
+    int lost = 0, held = 0;
+    for (std::size_t i = 0; i < rig.ds.size(); ++i) {
+      const RgbdFrame f = rig.ds.load(i);
+      cv::Mat gray;
+      cv::cvtColor(f.rgb, gray, cv::COLOR_BGR2GRAY);
+      cv::Mat depth(f.depth.size(), f.depth.type(), cv::Scalar(0));
+      if (i < 4) f.depth(strip).copyTo(depth(strip));
+      else gray(strip).setTo(0);
+      const Tracker::Result r =
+          rig.tracker.track(std::make_unique<Frame>(i, f.timestamp, gray, depth, cv::Mat(), rig.orb, &rig.sensor));
+      rig.mapper.processQueued();
+      if (i < 4) {
+        EXPECT_EQ(r.state, TrackingState::Ok) << "frame " << i;
+        continue;
+      }
+      lost += r.state == TrackingState::Lost;
+      held += rig.tracker.records().back().rotation_held;
+    }
+    EXPECT_GT(static_cast<int>(rig.ds.size()), 4 + 1.5 * settings.weak_max_frames)
+        << "the rig must outlast weak tracking";
+    return std::make_pair(lost, held);
+  };
+  const auto [lost, held] = run(100);
+  EXPECT_EQ(lost, 0);
+  EXPECT_GE(held, 45);
+  const auto [lost_without, held_without] = run(0);
+  EXPECT_GE(lost_without, 10);
+  EXPECT_EQ(held_without, 0);
+}
+
 TEST(Foundations, APoseFarFromTheMotionModelsPredictionIsNotTaken) {
   // Frames 0-3, then the sequence's last frame: the camera is there well over max_jump_m from where the motion
   // model puts it, further than a hand-held camera moves in one frame (what points on a person filling the view

@@ -141,9 +141,10 @@ struct TrackingSettings {
   // measure its rotation (translation stays the map points' and the motion model's). 0: never.
   int far_points_below_inliers = 100;
   // A frame that far points hold in rotation needs fewer map points than min_local_map_inliers for its translation:
-  // with at least weak_min_inliers map points and this many far points among its inliers it tracks well (makes
-  // keyframes, and so new map points, instead of using up weak tracking while the camera turns towards a window).
-  // 0: far points never count.
+  // with at least weak_min_inliers inliers (map points and lines) and this many far points among them it
+  // tracks well (makes keyframes, and so new map points, instead of using up weak tracking while the camera turns
+  // towards a window). A weak frame with fewer map points keeps the rotation this many far points measure, at the
+  // predicted position, and does not use up weak tracking. 0: far points never count.
   int good_with_far_inliers = 100;
   // A hand-held camera cannot leave its constant-velocity prediction (without a velocity yet: its last pose) by much
   // within one frame: a pose that does (by more than max_jump_m or max_jump_deg, times the square root of the frames

@@ -67,8 +67,8 @@ std::vector<Setting> declare() {
               "while the last frame tracked fewer map points, its keypoints without depth are matched as points at "
               "infinity (rotation only; 0: never)"),
       integer("tracking", "good_with_far_inliers", ILSLAM_FIELD(tracking.good_with_far_inliers), 0, kMany, "",
-              "a frame with weak_min_inliers map points and this many far points among its inliers tracks well "
-              "(0: far points never count)"),
+              "a frame with weak_min_inliers map points and this many far points among its inliers tracks well; "
+              "with fewer map points it keeps the far points' rotation, weak (0: far points never count)"),
       integer("tracking", "velocity_frames", ILSLAM_FIELD(tracking.velocity_frames), 1, 30, "frames",
               "poses predicted by weak tracking go on with the mean motion between consecutive measured poses over "
               "this many frames (1: the last motion)"),

@@ -172,7 +172,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   std::lock_guard<std::mutex> map_lock(map_.updateMutex());
   Frame& f = *frame;
   Result r;
-  bool ok = false, weak = false, predicted = false;
+  bool ok = false, weak = false, predicted = false, rotation_held = false;
   point_line_run_ = f.mode == FeatureMode::PointLine ? point_line_run_ + 1 : 0;
   if (state_ == TrackingState::NotInitialized) {
     ok = initialize(f);
@@ -227,21 +227,25 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
     const bool blind = static_cast<int>(f.size()) < settings_.min_local_map_inliers;
     blind_frames_ = blind ? blind_frames_ + 1 : 0;
     const bool within_blind = blind && blind_frames_ <= settings_.weak_max_blind_frames;
+    const bool own_pose = matched && !r.relocalised && r.inliers >= settings_.weak_min_inliers;
+    // A view (nearly) without depth, e.g. a window filling it: too few map points for a pose, but far points still
+    // measure the rotation. The frame keeps that rotation at the predicted position, and does not use up weak
+    // tracking: the camera may face the window for as long as it likes.
+    rotation_held = !ok && !own_pose && had_track && last_ && !unmapped && holdRotationWithFarPoints(f);
     weak = !ok && had_track && last_ && settings_.weak_max_frames > 0 &&
-           (weak_frames_ < settings_.weak_max_frames || within_blind) && !unmapped;
+           (weak_frames_ < settings_.weak_max_frames || within_blind || rotation_held) && !unmapped;
     if (weak) {
-      if (!within_blind) ++weak_frames_;
-      const bool own_pose = matched && !r.relocalised && r.inliers >= settings_.weak_min_inliers;
+      if (!within_blind && !rotation_held) ++weak_frames_;
       predicted = !own_pose;
       if (!own_pose) {
         if (frames_since_measured_ == 0) velocity_ = mean_velocity_;  // the stretch predicts with the mean motion
-        f.T_cw = velocity_ ? *velocity_ * last_->T_cw : last_->T_cw;
+        if (!rotation_held) f.T_cw = velocity_ ? *velocity_ * last_->T_cw : last_->T_cw;
         if (velocity_ && settings_.predicted_velocity_decay_s > 0) {
           const double decay = std::exp(-(f.timestamp - last_->timestamp) / settings_.predicted_velocity_decay_s);
           *velocity_ = scaledMotion(*velocity_, decay);
           if (mean_velocity_) *mean_velocity_ = scaledMotion(*mean_velocity_, decay);
         }
-        std::fill(f.points.begin(), f.points.end(), nullptr);
+        if (!rotation_held) std::fill(f.points.begin(), f.points.end(), nullptr);  // its far points go on
         std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
       } else if (followsMeasuredFrame(f)) {
         measureVelocity(f);
@@ -299,6 +303,7 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
   rec.tracked = ok || weak;
   rec.weak = weak;
   rec.predicted = predicted;
+  rec.rotation_held = rotation_held;
   rec.relocalised = r.relocalised && ok;
   rec.new_map = r.new_map;
   if (rec.tracked && reference_) {
@@ -384,7 +389,7 @@ void Tracker::interpolateWeakStretch() {
   // (docs/generalisation.md, "Weak frames' own poses").
   const std::size_t end = records_.size() - 1;
   std::size_t first = end;
-  while (first > 0 && records_[first - 1].weak) --first;
+  while (first > 0 && records_[first - 1].weak && !records_[first - 1].rotation_held) --first;
   if (first == end || first == 0 || !records_[first - 1].tracked || !records_[first - 1].reference) return;
   const double ta = records_[first - 1].timestamp, tb = records_[end].timestamp;
   for (std::size_t k = first; k < end; ++k) {
@@ -429,7 +434,7 @@ void Tracker::addFarPoints(Frame& last) const {
   const Eigen::Isometry3d T_wc = last.T_cw.inverse();
   for (std::size_t i = 0; i < last.size(); ++i) {
     MapPointPtr& p = last.points[i];
-    if (p && p->isFar() && !wanted) p = nullptr;  // a far point carried from an earlier frame
+    if (p && p->isTemporary() && !wanted) p = nullptr;  // a far or temporary point carried from an earlier frame
     if (!wanted || p || last.depth[i] > 0) continue;
     // A far point carried on from frame to frame keeps its first direction: rotation does not drift while it is seen.
     const cv::KeyPoint& k = last.keys[i];
@@ -438,6 +443,43 @@ void Tracker::addFarPoints(Frame& last) const {
         last.descriptors.row(static_cast<int>(i)));
     last.outlier[i] = 0;
   }
+}
+
+bool Tracker::holdRotationWithFarPoints(Frame& f) const {
+  if (settings_.good_with_far_inliers <= 0) return false;
+  Frame& last = *last_;
+  // The last frame's keypoints with depth and no map point become temporary points at that depth (ORB-SLAM's visual
+  // odometry points): the few a window's frame and mullions give can still measure the position frame to frame.
+  const int far = static_cast<int>(
+      std::count_if(last.points.begin(), last.points.end(), [](const auto& p) { return p && p->isFar(); }));
+  if (far < settings_.good_with_far_inliers) return false;
+  const Eigen::Isometry3d T_wc = last.T_cw.inverse();
+  for (std::size_t i = 0; i < last.size(); ++i)
+    if (!last.points[i] && last.depth[i] > 0)
+      last.points[i] =
+          MapPoint::temporaryPoint(T_wc * last.unprojectCamera(i), last.descriptors.row(static_cast<int>(i)));
+  // Searched around the pose a weak stretch predicts (the mean motion from its first frame on), in the motion model's
+  // wide window.
+  const std::optional<Eigen::Isometry3d>& motion = frames_since_measured_ == 0 ? mean_velocity_ : velocity_;
+  const Eigen::Isometry3d predicted = motion ? *motion * last.T_cw : last.T_cw;
+  f.T_cw = predicted;
+  std::fill(f.points.begin(), f.points.end(), nullptr);
+  std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
+  matchByProjection(f, last, kMotionModelWideFactor * kMotionModelRadiusPx);
+  if (farInliers(f) >= settings_.good_with_far_inliers) {
+    optimizePose(f, line_optimisation_);
+    if (farInliers(f) >= settings_.good_with_far_inliers) {
+      int with_depth = 0;
+      for (std::size_t i = 0; i < f.size(); ++i) with_depth += f.points[i] && !f.outlier[i] && !f.points[i]->isFar();
+      // Too few of them for a position: the rotation alone, at the predicted camera centre.
+      if (with_depth < settings_.weak_min_inliers)
+        f.T_cw.translation() = -(f.T_cw.linear() * predicted.inverse().translation());
+      return true;
+    }
+  }
+  f.T_cw = predicted;
+  std::fill(f.points.begin(), f.points.end(), nullptr);
+  return false;
 }
 
 int Tracker::farInliers(const Frame& f) {
@@ -734,7 +776,7 @@ void Tracker::createKeyFrame(Frame& f) {
   auto kf = std::make_shared<KeyFrame>(map_.nextKeyFrameId(), f);
   kf->setMapId(reference_ ? reference_->mapId() : 0);  // the map tracking is in (relocalisation may have changed it)
   for (std::size_t i = 0; i < f.size(); ++i)
-    if (f.points[i] && !f.outlier[i] && !f.points[i]->isFar()) kf->addMapPoint(f.points[i], i);
+    if (f.points[i] && !f.outlier[i] && !f.points[i]->isTemporary()) kf->addMapPoint(f.points[i], i);
   // New points from depth, nearest first: all close ones, and at least `close_points_created` in any case.
   std::vector<std::pair<float, std::size_t>> by_depth;
   for (std::size_t i = 0; i < f.size(); ++i)

@@ -22,11 +22,12 @@ struct TrackedFrameRecord {
   double timestamp = 0;
   KeyFrame* reference = nullptr;  // pose stored relative to it, so later map corrections move the frame too
   Eigen::Isometry3d T_c_ref = Eigen::Isometry3d::Identity();
-  bool tracked = false;      // the frame has a pose
-  bool weak = false;         // ... from weak tracking (TrackingState::Weak)
-  bool predicted = false;    // ... predicted by the motion model alone (until tracking recovers and interpolates it)
-  bool relocalised = false;  // the pose came from relocalisation
-  bool new_map = false;      // the frame started a new map of the atlas
+  bool tracked = false;        // the frame has a pose
+  bool weak = false;           // ... from weak tracking (TrackingState::Weak)
+  bool predicted = false;      // ... predicted by the motion model alone (until tracking recovers and interpolates it)
+  bool rotation_held = false;  // ... its rotation measured by far points, its position predicted (not interpolated)
+  bool relocalised = false;    // the pose came from relocalisation
+  bool new_map = false;        // the frame started a new map of the atlas
   // A frame of a weak stretch that ended in a measured pose: its pose is this share of the way (by time) from the
   // pose of record interpolated_from to that of record interpolated_to, both read when the pose is, so that it
   // follows later corrections of either end (T_c_ref is then unused; reference is the end's keyframe, for its map).
@@ -127,6 +128,9 @@ class Tracker {
   // Temporary points at infinity for the last frame's keypoints without depth (tracking.far_points_below_inliers).
   void addFarPoints(Frame& last) const;
   static int farInliers(const Frame& f);  // far points matched to f and kept by its pose
+  // A weak frame's rotation from the last frame's far points at the predicted position (true with at least
+  // tracking.good_with_far_inliers of them kept; f keeps its far matches), else f is left at the prediction.
+  bool holdRotationWithFarPoints(Frame& f) const;
   // Lines of the last frame as projection candidates: its map lines, else lines made from its own depth
   // (temporary, like ORB-SLAM's visual-odometry points, not in the map).
   std::vector<MapLinePtr> lastFrameLines() const;

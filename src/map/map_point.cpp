@@ -123,13 +123,6 @@ std::shared_ptr<MapPoint> MapPoint::farPoint(const Eigen::Vector3d& position, co
   return p;
 }
 
-std::shared_ptr<MapPoint> MapPoint::temporaryPoint(const Eigen::Vector3d& position, const cv::Mat& descriptor) {
-  auto p = std::make_shared<MapPoint>(0, position, nullptr);
-  p->descriptor_ = descriptor.clone();
-  p->temporary_ = true;
-  return p;
-}
-
 cv::Mat MapPoint::descriptor() const {
   std::lock_guard<std::mutex> l(mutex_);
   return descriptor_;

@@ -50,10 +50,6 @@ class MapPoint {
   // of the keypoint whose descriptor it takes; no keyframe observes it, and pose optimisation uses its direction only.
   static std::shared_ptr<MapPoint> farPoint(const Eigen::Vector3d& position, const cv::Mat& descriptor);
   bool isFar() const { return far_; }
-  // Tracking's temporary point at a keypoint's measured depth in the last frame (weak tracking facing a view with
-  // few map points): no keyframe observes it, and it never enters the map.
-  static std::shared_ptr<MapPoint> temporaryPoint(const Eigen::Vector3d& position, const cv::Mat& descriptor);
-  bool isTemporary() const { return far_ || temporary_; }  // far points are temporary too
   Eigen::Vector3d normal() const;
   double minDistance() const;
   double maxDistance() const;
@@ -91,7 +87,7 @@ class MapPoint {
   double min_distance_ = 0, max_distance_ = 0;
   int visible_ = 1, found_ = 1, dynamic_ = 0;
   bool bad_ = false;
-  bool far_ = false, temporary_ = false;
+  bool far_ = false;
   cv::Vec3b colour_{128, 128, 128};
   std::shared_ptr<MapPoint> replaced_by_;
   KeyFrame* reference_;

@@ -434,7 +434,7 @@ void Tracker::addFarPoints(Frame& last) const {
   const Eigen::Isometry3d T_wc = last.T_cw.inverse();
   for (std::size_t i = 0; i < last.size(); ++i) {
     MapPointPtr& p = last.points[i];
-    if (p && p->isTemporary() && !wanted) p = nullptr;  // a far or temporary point carried from an earlier frame
+    if (p && p->isFar() && !wanted) p = nullptr;  // a far point carried from an earlier frame
     if (!wanted || p || last.depth[i] > 0) continue;
     // A far point carried on from frame to frame keeps its first direction: rotation does not drift while it is seen.
     const cv::KeyPoint& k = last.keys[i];
@@ -447,35 +447,25 @@ void Tracker::addFarPoints(Frame& last) const {
 
 bool Tracker::holdRotationWithFarPoints(Frame& f) const {
   if (settings_.good_with_far_inliers <= 0) return false;
-  Frame& last = *last_;
-  // The last frame's keypoints with depth and no map point become temporary points at that depth (ORB-SLAM's visual
-  // odometry points): the few a window's frame and mullions give can still measure the position frame to frame.
+  const Frame& last = *last_;
   const int far = static_cast<int>(
       std::count_if(last.points.begin(), last.points.end(), [](const auto& p) { return p && p->isFar(); }));
   if (far < settings_.good_with_far_inliers) return false;
-  const Eigen::Isometry3d T_wc = last.T_cw.inverse();
-  for (std::size_t i = 0; i < last.size(); ++i)
-    if (!last.points[i] && last.depth[i] > 0)
-      last.points[i] =
-          MapPoint::temporaryPoint(T_wc * last.unprojectCamera(i), last.descriptors.row(static_cast<int>(i)));
   // Searched around the pose a weak stretch predicts (the mean motion from its first frame on), in the motion model's
-  // wide window.
+  // wide window, for the last frame's far points only: optimised with them alone, the position stays the
+  // prediction. (Temporary points at the last frame's depth, to measure the position too, were tried: they helped
+  // facing a window and pulled the poses in the people_at_start test, docs/generalisation.md.)
   const std::optional<Eigen::Isometry3d>& motion = frames_since_measured_ == 0 ? mean_velocity_ : velocity_;
   const Eigen::Isometry3d predicted = motion ? *motion * last.T_cw : last.T_cw;
   f.T_cw = predicted;
   std::fill(f.points.begin(), f.points.end(), nullptr);
   std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
   matchByProjection(f, last, kMotionModelWideFactor * kMotionModelRadiusPx);
+  for (auto& p : f.points)
+    if (p && !p->isFar()) p = nullptr;
   if (farInliers(f) >= settings_.good_with_far_inliers) {
     optimizePose(f, line_optimisation_);
-    if (farInliers(f) >= settings_.good_with_far_inliers) {
-      int with_depth = 0;
-      for (std::size_t i = 0; i < f.size(); ++i) with_depth += f.points[i] && !f.outlier[i] && !f.points[i]->isFar();
-      // Too few of them for a position: the rotation alone, at the predicted camera centre.
-      if (with_depth < settings_.weak_min_inliers)
-        f.T_cw.translation() = -(f.T_cw.linear() * predicted.inverse().translation());
-      return true;
-    }
+    if (farInliers(f) >= settings_.good_with_far_inliers) return true;
   }
   f.T_cw = predicted;
   std::fill(f.points.begin(), f.points.end(), nullptr);
@@ -776,7 +766,7 @@ void Tracker::createKeyFrame(Frame& f) {
   auto kf = std::make_shared<KeyFrame>(map_.nextKeyFrameId(), f);
   kf->setMapId(reference_ ? reference_->mapId() : 0);  // the map tracking is in (relocalisation may have changed it)
   for (std::size_t i = 0; i < f.size(); ++i)
-    if (f.points[i] && !f.outlier[i] && !f.points[i]->isTemporary()) kf->addMapPoint(f.points[i], i);
+    if (f.points[i] && !f.outlier[i] && !f.points[i]->isFar()) kf->addMapPoint(f.points[i], i);
   // New points from depth, nearest first: all close ones, and at least `close_points_created` in any case.
   std::vector<std::pair<float, std::size_t>> by_depth;
   for (std::size_t i = 0; i < f.size(); ++i)

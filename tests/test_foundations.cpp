@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <future>
 #include <opencv2/imgproc.hpp>
 
@@ -25,6 +26,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+const cv::Rect kStrip(280, 0, 56, 480);  // a 56 px wide strip of the image: a few dozen keypoints
+
 const fs::path& staticSequence() { return test::renderedSequence("static_xyz", 2.0); }
 
 // A tracker on its own map, local mapping inline (processQueued), fed frames of the static sequence.
@@ -38,10 +41,13 @@ struct TrackerRig {
 
   explicit TrackerRig(const TrackingSettings& settings = {}) : tracker(map, mapper, settings) {}
 
-  std::unique_ptr<Frame> frame(std::size_t i, std::uint64_t id) {
-    const RgbdFrame f = ds.load(i);
+  // Frame i of the sequence; `edit` may change its grey image and depth (and the stamp) before extraction.
+  std::unique_ptr<Frame> frame(std::size_t i, std::uint64_t id,
+                               const std::function<void(cv::Mat& gray, cv::Mat& depth, double& stamp)>& edit = {}) {
+    RgbdFrame f = ds.load(i);
     cv::Mat gray;
     cv::cvtColor(f.rgb, gray, cv::COLOR_BGR2GRAY);
+    if (edit) edit(gray, f.depth, f.timestamp);
     return std::make_unique<Frame>(id, f.timestamp, gray, f.depth, cv::Mat(), orb, &sensor);
   }
 
@@ -205,14 +211,12 @@ TEST(Foundations, AWeakFramesOwnPoseIsInterpolatedWithTheStretch) {
   TrackerRig rig(settings);
   std::uint64_t id = 0;
   auto trackStrip = [&](std::size_t i, double stamp) {
-    const RgbdFrame f = rig.ds.load(i);
-    cv::Mat gray;
-    cv::cvtColor(f.rgb, gray, cv::COLOR_BGR2GRAY);
-    cv::Mat narrow(gray.size(), gray.type(), cv::Scalar(0));
-    const cv::Rect kept(280, 0, 56, gray.rows);  // a 56 px strip: a few dozen inliers
-    gray(kept).copyTo(narrow(kept));
-    const Tracker::Result r =
-        rig.tracker.track(std::make_unique<Frame>(id++, stamp, narrow, f.depth, cv::Mat(), rig.orb, &rig.sensor));
+    const Tracker::Result r = rig.tracker.track(rig.frame(i, id++, [&](cv::Mat& gray, cv::Mat&, double& t) {
+      cv::Mat narrow(gray.size(), gray.type(), cv::Scalar(0));
+      gray(kStrip).copyTo(narrow(kStrip));
+      gray = narrow;
+      t = stamp;
+    }));
     EXPECT_EQ(r.state, TrackingState::Weak) << "strip of frame " << i << ": " << r.inliers << " inliers";
     EXPECT_FALSE(rig.tracker.records().back().predicted)
         << "strip of frame " << i << " must keep its own pose: " << r.inliers << " inliers";
@@ -258,14 +262,11 @@ TEST(Foundations, AViewHeldInRotationByFarPointsTracksWellWithFewMapPoints) {
     TrackerRig rig(settings);
     Outcome out;
     for (std::size_t i = 0; i < rig.ds.size(); ++i) {
-      const RgbdFrame f = rig.ds.load(i);
-      cv::Mat gray;
-      cv::cvtColor(f.rgb, gray, cv::COLOR_BGR2GRAY);
-      cv::Mat strip(f.depth.size(), f.depth.type(), cv::Scalar(0));
-      const cv::Rect kept(280, 0, 56, f.depth.rows);
-      f.depth(kept).copyTo(strip(kept));
-      const Tracker::Result r =
-          rig.tracker.track(std::make_unique<Frame>(i, f.timestamp, gray, strip, cv::Mat(), rig.orb, &rig.sensor));
+      const Tracker::Result r = rig.tracker.track(rig.frame(i, i, [](cv::Mat&, cv::Mat& depth, double&) {
+        cv::Mat strip(depth.size(), depth.type(), cv::Scalar(0));
+        depth(kStrip).copyTo(strip(kStrip));
+        depth = strip;
+      }));
       rig.mapper.processQueued();
       EXPECT_NE(r.state, TrackingState::Lost) << "frame " << i;
       if (i == 0) continue;  // the map's first keyframe
@@ -295,17 +296,14 @@ TEST(Foundations, AViewWithoutDepthOrMapPointsKeepsItsRotationFromFarPointsAndIs
     settings.min_init_depth_keypoints = 20;
     settings.good_with_far_inliers = good_with_far_inliers;
     TrackerRig rig(settings);
-    const cv::Rect strip(280, 0, 56, 480);
     int lost = 0, held = 0;
     for (std::size_t i = 0; i < rig.ds.size(); ++i) {
-      const RgbdFrame f = rig.ds.load(i);
-      cv::Mat gray;
-      cv::cvtColor(f.rgb, gray, cv::COLOR_BGR2GRAY);
-      cv::Mat depth(f.depth.size(), f.depth.type(), cv::Scalar(0));
-      if (i < 4) f.depth(strip).copyTo(depth(strip));
-      else gray(strip).setTo(0);
-      const Tracker::Result r =
-          rig.tracker.track(std::make_unique<Frame>(i, f.timestamp, gray, depth, cv::Mat(), rig.orb, &rig.sensor));
+      const Tracker::Result r = rig.tracker.track(rig.frame(i, i, [i](cv::Mat& gray, cv::Mat& depth, double&) {
+        cv::Mat kept(depth.size(), depth.type(), cv::Scalar(0));
+        if (i < 4) depth(kStrip).copyTo(kept(kStrip));
+        else gray(kStrip).setTo(0);
+        depth = kept;
+      }));
       rig.mapper.processQueued();
       if (i < 4) {
         EXPECT_EQ(r.state, TrackingState::Ok) << "frame " << i;

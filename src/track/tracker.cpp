@@ -238,8 +238,8 @@ Tracker::Result Tracker::track(std::unique_ptr<Frame> frame) {
       if (!within_blind && !rotation_held) ++weak_frames_;
       predicted = !own_pose;
       if (!own_pose) {
+        if (!rotation_held) f.T_cw = weakPrediction();
         if (frames_since_measured_ == 0) velocity_ = mean_velocity_;  // the stretch predicts with the mean motion
-        if (!rotation_held) f.T_cw = velocity_ ? *velocity_ * last_->T_cw : last_->T_cw;
         if (velocity_ && settings_.predicted_velocity_decay_s > 0) {
           const double decay = std::exp(-(f.timestamp - last_->timestamp) / settings_.predicted_velocity_decay_s);
           *velocity_ = scaledMotion(*velocity_, decay);
@@ -451,12 +451,11 @@ bool Tracker::holdRotationWithFarPoints(Frame& f) const {
   const int far = static_cast<int>(
       std::count_if(last.points.begin(), last.points.end(), [](const auto& p) { return p && p->isFar(); }));
   if (far < settings_.good_with_far_inliers) return false;
-  // Searched around the pose a weak stretch predicts (the mean motion from its first frame on), in the motion model's
-  // wide window, for the last frame's far points only: optimised with them alone, the position stays the
-  // prediction. (Temporary points at the last frame's depth, to measure the position too, were tried: they helped
-  // facing a window and pulled the poses in the people_at_start test, docs/generalisation.md.)
-  const std::optional<Eigen::Isometry3d>& motion = frames_since_measured_ == 0 ? mean_velocity_ : velocity_;
-  const Eigen::Isometry3d predicted = motion ? *motion * last.T_cw : last.T_cw;
+  // Searched around the pose the weak stretch predicts, in the motion model's wide window, for the last frame's far
+  // points only: optimised with them alone, the position stays the prediction. (Temporary points at the last frame's
+  // depth, to measure the position too, were tried: they helped facing a window and pulled the poses in the
+  // people_at_start test, docs/generalisation.md.)
+  const Eigen::Isometry3d predicted = weakPrediction();
   f.T_cw = predicted;
   std::fill(f.points.begin(), f.points.end(), nullptr);
   std::fill(f.line_matches.begin(), f.line_matches.end(), nullptr);
@@ -470,6 +469,12 @@ bool Tracker::holdRotationWithFarPoints(Frame& f) const {
   f.T_cw = predicted;
   std::fill(f.points.begin(), f.points.end(), nullptr);
   return false;
+}
+
+Eigen::Isometry3d Tracker::weakPrediction() const {
+  // A weak stretch predicts with the mean motion from its first frame on (then decayed in velocity_).
+  const std::optional<Eigen::Isometry3d>& motion = frames_since_measured_ == 0 ? mean_velocity_ : velocity_;
+  return motion ? *motion * last_->T_cw : last_->T_cw;
 }
 
 int Tracker::farInliers(const Frame& f) {

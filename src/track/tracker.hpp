@@ -131,6 +131,8 @@ class Tracker {
   // A weak frame's rotation from the last frame's far points at the predicted position (true with at least
   // tracking.good_with_far_inliers of them kept; f keeps its far matches), else f is left at the prediction.
   bool holdRotationWithFarPoints(Frame& f) const;
+  // The pose of a frame that weak tracking predicts: the last frame's moved by the stretch's motion.
+  Eigen::Isometry3d weakPrediction() const;
   // Lines of the last frame as projection candidates: its map lines, else lines made from its own depth
   // (temporary, like ORB-SLAM's visual-odometry points, not in the map).
   std::vector<MapLinePtr> lastFrameLines() const;

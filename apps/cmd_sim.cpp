@@ -109,8 +109,17 @@ void addSimCommand(CLI::App& app) {
        [](auto& o, const auto& g) { o.actors.walk.start_in_view = g.actors.walk.start_in_view; }},
       {cmd->add_flag("--realistic-walks,!--classic-walks", w.realistic, "1.0-1.5 m/s walks with stops and turns"),
        [](auto& o, const auto& g) { o.actors.walk.realistic = g.actors.walk.realistic; }},
-      {cmd->add_option("--close-walkers", w.close_prob, "probability that a walk visits 0.55-0.85 m from the camera"),
+      {cmd->add_option("--close-walkers", w.close_prob, "probability that a walk comes up close to the camera"),
        [](auto& o, const auto& g) { o.actors.walk.close_prob = g.actors.walk.close_prob; }},
+      {cmd->add_option("--close-distance", w.close_min_m,
+                       "close stands M to M + 0.2 m from the camera (body's middle plane), people keep M (harder "
+                       "presets: 0.8; under 0.6 the torso leaves the depth sensor's range)")
+           ->check(CLI::Range(0.2, 5.0)),
+       [](auto& o, const auto& g) {
+         o.actors.walk.close_min_m = g.actors.walk.close_min_m;
+         o.actors.walk.close_max_m = g.actors.walk.close_min_m + 0.2;
+         o.actors.walk.keep_from_camera_m = g.actors.walk.close_min_m;
+       }},
       {cmd->add_flag("--photo-variety,!--no-photo-variety", ph.variety, "flipped, recoloured, rescaled photo people"),
        [](auto& o, const auto& g) { o.actors.photo.variety = g.actors.photo.variety; }},
       {cmd->add_flag("--photo-body,!--flat-people", ph.body,

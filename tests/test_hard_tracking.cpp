@@ -91,7 +91,7 @@ TEST(HardTracking, ACloseWalkerFillingTheViewLeavesNoFrameWithoutAPose) {
       t.posed, t.frames, t.lost_events, 1e3 * t.ate, 1e3 * t.median_second, 1e3 * t.worst_second);
   EXPECT_EQ(t.posed, t.frames - 1);  // all but the first: the map starts on the second frame
   EXPECT_EQ(t.lost_events, 0u);
-  EXPECT_LT(t.ate, 0.007);                         // measured 5.5 mm (generator version 2; 4.9 on version 1)
+  EXPECT_LT(t.ate, 0.007);                         // measured 6.3 mm (generator version 3; 5.5 on 2, 4.9 on 1)
   EXPECT_LT(t.worst_second, 3 * t.median_second);  // no stretch that drifts away (issue 17's bar)
 }
 

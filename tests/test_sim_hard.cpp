@@ -70,7 +70,9 @@ TEST(SimHard, CloseWalkerBoxesCoverMostOfTheImageForOverASecond) {
   EXPECT_GE(r.longest_box_over_60_s, 1.0);
   EXPECT_GE(r.max_box_coverage, 0.6);
   EXPECT_GE(r.max_coverage, 0.6);
-  EXPECT_LE(r.max_coverage, 0.95);  // people, not a wall of pixels
+  // People, not a wall of pixels: with the stands at 0.55-0.75 m the camera's path brought the torso below the depth
+  // sensor's range and the masks to 90-97 % of the image (seed 3: over 90 % for 1.5 s).
+  EXPECT_LE(r.max_coverage, 0.85);
   // The masks agree with the reported coverage.
   const auto ds = TumDataset::open(dir.path());
   int over_half = 0;

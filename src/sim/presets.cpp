@@ -98,13 +98,15 @@ void setHardEffects(SimOptions& o, bool on) {
   // Every person of the photos, also the small pedestrians of vtest_200.png (about 100 px tall).
   o.cutout_min_height = on ? 80 : 200;
   o.cutout_max_count = on ? 32 : 6;
-  // Close visits end 0.55-0.75 m in front of the camera (floor distance to the body's middle plane): the person
-  // then covers 60-80 % of the image (issue 17: "up to 60-70 % for a second or more"); at 0.36-0.52 m it was
-  // 90-100 %, nothing static in view for seconds. The stands are planned around the camera's start; the real
-  // paths move the camera up to 0.3 m towards a standing person, so people keep the nearest stand's distance.
-  o.actors.walk.close_min_m = 0.55;
-  o.actors.walk.close_max_m = on ? 0.75 : 0.85;
-  o.actors.walk.keep_from_camera_m = on ? 0.55 : 0.0;
+  // Close visits end with the body's middle plane 0.8-1.0 m in front of the camera (floor distance); its nearest
+  // part (the middle slab, 0.12 m nearer) stays inside the Kinect's range, and the person covers 60-80 % of the
+  // image (issue 17: "up to 60-70 % for a second or more"). At 0.55-0.75 m (generator version 2) the real paths,
+  // which move the camera towards a standing person and tilt it down, brought the torso below the sensor's range:
+  // no depth on it and 90-97 % of the image for 1-2.5 s, nothing static in view. The stands are planned around the
+  // camera's start, so people also keep the nearest stand's distance from the camera's true position.
+  o.actors.walk.close_min_m = on ? 0.8 : 0.55;
+  o.actors.walk.close_max_m = on ? 1.0 : 0.85;
+  o.actors.walk.keep_from_camera_m = on ? 0.8 : 0.0;
 }
 
 void applyPreset(const std::string& name, SimOptions& o) {

@@ -105,7 +105,9 @@ using ProgressCallback = std::function<void(std::size_t done, std::size_t total)
 // sequences rendered by an older generator (e.g. `ilslam bench`'s cache) are rendered again.
 // 2: the harder presets' close stands at 0.55-0.75 m (were 0.36-0.52), walkers keep 0.55 m from the camera's
 // true position.
-constexpr int kGeneratorVersion = 2;
+// 3: close stands at 0.8-1.0 m and walkers keep 0.8 m (at 0.55 m the torso came below the depth sensor's range and
+// filled the image).
+constexpr int kGeneratorVersion = 3;
 
 // Renders the sequence into `out` (created; existing files of the same names are replaced). Deterministic: the
 // same options give byte-identical files. Throws std::invalid_argument / InputError for bad options or inputs.

@@ -108,7 +108,7 @@ TEST(HardTracking, PeopleInViewFromTheFirstFrameStayOutOfTheMap) {
   // The walkers hide most of the room for the first second; when they leave (frame 44) the view is one the map
   // never saw, relocalisation has nothing to find, and a new map starts there (one lost event, every frame posed).
   EXPECT_LE(t.lost_events, 1u);
-  // Measured 18.0 mm on generator version 2 (12.7 mm on version 1, where the people stood nearer the camera).
+  // Measured 14.9 mm on generator version 3 (18.0 mm on 2, 12.7 mm on 1, where the people stood nearest).
   EXPECT_LT(t.ate, 0.021);
   EXPECT_LT(t.worst_second, 3 * t.median_second);
 }

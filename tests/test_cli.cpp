@@ -247,6 +247,66 @@ TEST(Cli, RunWritesModesPicturesAndLineStatsAndCalibrateAwareWritesSettings) {
   EXPECT_NE(out.find("never"), std::string::npos) << out;
 }
 
+TEST(Cli, CalibrateAwareOverSeveralDatasetsCalibratesOnAllTheirFrames) {
+  // The paper calibrates c_base and th over several stable sequences (fr3/sitting_static, Bonn synchronous 1 and 2):
+  // one calibration over all their frames, so c_base is the smaller of the two sequences' own and the threshold is
+  // taken with it. Textured office and plain walls: different keypoint counts per cell.
+  test::TempDir dir;
+  std::string out;
+  const auto office = dir.path() / "office", lowtex = dir.path() / "lowtex";
+  ASSERT_EQ(test::runCommand(cli() + " sim --scene office --actors none --motion xyz --seconds 0.4 --out " +
+                                 office.string(),
+                             out),
+            0)
+      << out;
+  ASSERT_EQ(test::runCommand(cli() + " sim --scene lowtex --actors none --motion xyz --seconds 0.4 --out " +
+                                 lowtex.string(),
+                             out),
+            0)
+      << out;
+  const auto settings = dir.path() / "points.yaml";
+  std::ofstream(settings) << "camera:\n  fx: 535.4\n  fy: 539.2\n  cx: 320.1\n  cy: 247.6\n  depth_factor: 5000\n"
+                          << "dynamic:\n  enabled: false\n";  // the sim's fr3 camera; nothing moves: no detector
+  struct Calibration {
+    double c_base = 0, threshold = 0;
+    int frames = 0;
+  };
+  auto calibrate = [&](const std::string& datasets) {
+    Calibration c;
+    const auto file = dir.path() / "aware.yaml";
+    EXPECT_EQ(test::runCommand(cli() + " calibrate-aware " + datasets + " --settings " + settings.string() +
+                                   " --out " + file.string(),
+                               out, true),
+              0)
+        << out;
+    std::ifstream in(file);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.rfind("#", 0) == 0) c.frames = std::stoi(line.substr(line.find('(') + 1));
+      if (line.find("c_base:") != std::string::npos) c.c_base = std::stod(line.substr(line.find(':') + 1));
+      if (line.find("threshold:") != std::string::npos) c.threshold = std::stod(line.substr(line.find(':') + 1));
+    }
+    return c;
+  };
+  const Calibration a = calibrate("--dataset " + office.string()), b = calibrate("--dataset " + lowtex.string()),
+                    both = calibrate("--dataset " + office.string() + " --dataset " + lowtex.string());
+  ASSERT_GT(a.frames, 0);
+  ASSERT_GT(b.frames, 0);
+  EXPECT_EQ(both.frames, a.frames + b.frames);
+  ASSERT_NE(a.c_base, b.c_base) << "the scenes should differ in keypoints per cell";
+  EXPECT_NEAR(both.c_base, std::min(a.c_base, b.c_base), 1e-3);
+  // The threshold is the smallest Q with the common c_base: no higher than that of the sequence that set c_base
+  // (the other sequence's frames score higher with a smaller c_base than with their own).
+  const Calibration& setter = a.c_base < b.c_base ? a : b;
+  EXPECT_LE(both.threshold, setter.threshold + 1e-4);
+  // Detections belong to one dataset.
+  EXPECT_EQ(test::runCommand(cli() + " calibrate-aware --dataset " + office.string() + " --dataset " +
+                                 lowtex.string() + " --detections " + (office / "detections.txt").string(),
+                             out, true),
+            1);
+  EXPECT_NE(out.find("one dataset"), std::string::npos) << out;
+}
+
 TEST(Cli, DetectWritesDetectionsThatRunReadsAndReportsFoundReferenceObjects) {
   const auto shared = test::sharedDir();
   if (shared.empty()) GTEST_SKIP() << "../shared not found";

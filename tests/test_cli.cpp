@@ -112,6 +112,31 @@ TEST(Cli, SimRejectsBadArgumentsWithAClearMessage) {
   EXPECT_NE(out.find("--out"), std::string::npos) << out;
 }
 
+TEST(Cli, SimCloseDistanceSetsTheStandsAndTheDistancePeopleKeep) {
+  if (test::sharedDir().empty()) GTEST_SKIP() << "../shared not found (person photos)";
+  test::TempDir dir;
+  std::string out;
+  auto effects = [&](const std::string& name, const std::string& args) {
+    const auto seq = dir.path() / name;
+    EXPECT_EQ(test::runCommand(cli() + " sim --preset close_walkers --seconds 0.1 --out " + seq.string() + args, out),
+              0)
+        << out;
+    std::ifstream in(seq / "meta.json");
+    return nlohmann::json::parse(in)["settings"]["effects"];
+  };
+  const auto preset = effects("preset", ""), near = effects("near", " --close-distance 0.45");
+  EXPECT_DOUBLE_EQ(preset["close_distance_m"][0].get<double>(), 0.8);  // the harder presets: in the sensor's range
+  EXPECT_DOUBLE_EQ(preset["close_distance_m"][1].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(preset["keep_from_camera_m"].get<double>(), 0.8);
+  EXPECT_DOUBLE_EQ(near["close_distance_m"][0].get<double>(), 0.45);
+  EXPECT_NEAR(near["close_distance_m"][1].get<double>(), 0.65, 1e-12);
+  EXPECT_DOUBLE_EQ(near["keep_from_camera_m"].get<double>(), 0.45);
+  EXPECT_EQ(test::runCommand(cli() + " sim --preset close_walkers --close-distance 0.1 --out " +
+                                 (dir.path() / "bad").string(),
+                             out, true),
+            1);
+}
+
 TEST(Cli, SimRendersAPresetWithPreview) {
   test::TempDir dir;
   std::string out;

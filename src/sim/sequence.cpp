@@ -160,6 +160,7 @@ nlohmann::ordered_json settingsJson(const SimOptions& o) {
             {"people_at_start", o.actors.walk.start_in_view},
             {"close_prob", o.actors.walk.close_prob},
             {"first_close", o.actors.walk.first_close_s >= 0},
+            {"close_distance_m", {o.actors.walk.close_min_m, o.actors.walk.close_max_m}},
             {"keep_from_camera_m", o.actors.walk.keep_from_camera_m},
             {"projector_shadow", d.projector_shadow},
             {"fattening_px", d.fattening_px},

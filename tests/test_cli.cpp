@@ -131,10 +131,10 @@ TEST(Cli, SimCloseDistanceSetsTheStandsAndTheDistancePeopleKeep) {
   EXPECT_DOUBLE_EQ(near["close_distance_m"][0].get<double>(), 0.45);
   EXPECT_NEAR(near["close_distance_m"][1].get<double>(), 0.65, 1e-12);
   EXPECT_DOUBLE_EQ(near["keep_from_camera_m"].get<double>(), 0.45);
-  EXPECT_EQ(test::runCommand(cli() + " sim --preset close_walkers --close-distance 0.1 --out " +
-                                 (dir.path() / "bad").string(),
-                             out, true),
-            1);
+  EXPECT_EQ(
+      test::runCommand(
+          cli() + " sim --preset close_walkers --close-distance 0.1 --out " + (dir.path() / "bad").string(), out, true),
+      1);
 }
 
 TEST(Cli, SimRendersAPresetWithPreview) {
@@ -279,14 +279,12 @@ TEST(Cli, CalibrateAwareOverSeveralDatasetsCalibratesOnAllTheirFrames) {
   test::TempDir dir;
   std::string out;
   const auto office = dir.path() / "office", lowtex = dir.path() / "lowtex";
-  ASSERT_EQ(test::runCommand(cli() + " sim --scene office --actors none --motion xyz --seconds 0.4 --out " +
-                                 office.string(),
-                             out),
+  ASSERT_EQ(test::runCommand(
+                cli() + " sim --scene office --actors none --motion xyz --seconds 0.4 --out " + office.string(), out),
             0)
       << out;
-  ASSERT_EQ(test::runCommand(cli() + " sim --scene lowtex --actors none --motion xyz --seconds 0.4 --out " +
-                                 lowtex.string(),
-                             out),
+  ASSERT_EQ(test::runCommand(
+                cli() + " sim --scene lowtex --actors none --motion xyz --seconds 0.4 --out " + lowtex.string(), out),
             0)
       << out;
   const auto settings = dir.path() / "points.yaml";
@@ -299,8 +297,8 @@ TEST(Cli, CalibrateAwareOverSeveralDatasetsCalibratesOnAllTheirFrames) {
   auto calibrate = [&](const std::string& datasets) {
     Calibration c;
     const auto file = dir.path() / "aware.yaml";
-    EXPECT_EQ(test::runCommand(cli() + " calibrate-aware " + datasets + " --settings " + settings.string() +
-                                   " --out " + file.string(),
+    EXPECT_EQ(test::runCommand(cli() + " calibrate-aware " + datasets + " --settings " + settings.string() + " --out " +
+                                   file.string(),
                                out, true),
               0)
         << out;
@@ -325,8 +323,8 @@ TEST(Cli, CalibrateAwareOverSeveralDatasetsCalibratesOnAllTheirFrames) {
   const Calibration& setter = a.c_base < b.c_base ? a : b;
   EXPECT_LE(both.threshold, setter.threshold + 1e-4);
   // Detections belong to one dataset.
-  EXPECT_EQ(test::runCommand(cli() + " calibrate-aware --dataset " + office.string() + " --dataset " +
-                                 lowtex.string() + " --detections " + (office / "detections.txt").string(),
+  EXPECT_EQ(test::runCommand(cli() + " calibrate-aware --dataset " + office.string() + " --dataset " + lowtex.string() +
+                                 " --detections " + (office / "detections.txt").string(),
                              out, true),
             1);
   EXPECT_NE(out.find("one dataset"), std::string::npos) << out;

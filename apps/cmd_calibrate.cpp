@@ -3,6 +3,7 @@
 // all of them; here also the sim's sitting and static scenes), with the dynamic removal that runs before the
 // score, and writes them as a `lines:` settings map.
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <fstream>
 #include <stdexcept>
@@ -44,12 +45,10 @@ void addCalibrateAwareCommand(CLI::App& app) {
       for (const auto& m : s.modes) frames.push_back(m.quality);
     }
     const AwareCalibration c = calibrateFeatureQuality(frames);
-    std::string names;
-    for (const auto& d : *datasets) names += (names.empty() ? "" : " ") + d;
     const std::string yaml = fmt::format(
         "# ilslam calibrate-aware --dataset {} ({} frames; median mean count per cell {:.1f}, median Q {:.3f})\n"
         "lines:\n  c_base: {:.3f}\n  threshold: {:.4f}\n",
-        names, c.frames, c.median_mean_count, c.median_score, c.c_base, c.threshold);
+        fmt::join(*datasets, " "), c.frames, c.median_mean_count, c.median_score, c.c_base, c.threshold);
     std::printf("%s", yaml.c_str());
     if (!out->empty()) {
       std::ofstream f(*out);

@@ -125,6 +125,10 @@ void evaluateTrajectory(const Trajectory& camera, const std::vector<int>& camera
       spdlog::warn("evaluation against {} failed: {}", in.dataset.groundTruth()->string(), e.what());
     }
   }
+  if (gt) {
+    s.loop_errors = placeMatchErrors(s.stats.loop.loops, *gt);
+    s.merge_errors = placeMatchErrors(s.stats.loop.merges, *gt);
+  }
   if (!in.gaps.empty() && in.dataset.size() > 0)
     s.kidnaps = gapRecoveries(in.gaps, in.dataset.record(0).rgb_stamp, fed_stamps, s.stats.relocalisation_stamps,
                               s.stats.map_start_stamps, camera, gt ? *gt : Trajectory{});

@@ -51,7 +51,8 @@ struct FrameRecords {
 // Timings, means per frame, removal quality (when the masks were there) and peak memory into the summary.
 void summariseFrames(const FrameRecords& r, bool scored_removal, RunSummary& s);
 // ATE and RPE against the ground truth (over every posed frame, and over the atlas map with the most frames), and
-// per gap how tracking came back. fed_stamps: the stamps of the frames given to the system.
+// per gap how tracking came back, per loop and merge how right it was. fed_stamps: the stamps of the frames given to
+// the system.
 void evaluateTrajectory(const Trajectory& camera, const std::vector<int>& camera_maps, const RunInputs& in,
                         const std::vector<double>& fed_stamps, RunSummary& s);
 

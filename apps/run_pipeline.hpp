@@ -9,6 +9,7 @@
 
 #include "eval/ate.hpp"
 #include "eval/kidnap_recovery.hpp"
+#include "eval/place_match_error.hpp"
 #include "eval/rpe.hpp"
 #include "ilslam/system.hpp"
 
@@ -77,6 +78,9 @@ struct RunSummary {
   std::size_t skipped_frames = 0;
   std::size_t frames_cut = 0;        // left out by RunOptions::kidnaps
   std::vector<GapRecovery> kidnaps;  // per gap (RunOptions::kidnaps or the sim's), how tracking came back
+  // With ground truth: per loop closed and per merge (stats.loop.loops / merges), how wrong its measured relative
+  // pose was.
+  std::vector<std::optional<PlaceMatchError>> loop_errors, merge_errors;
   Timing extraction, tracking, extraction_tracking, frame;
   double wall_s = 0, sequence_s = 0, peak_memory_mb = 0;
   Timing detector;

@@ -41,6 +41,32 @@ Json kidnapsJson(const std::vector<GapRecovery>& gaps) {
   return a;
 }
 
+// The stamps of each place match (current keyframe, matched keyframe).
+Json matchStampsJson(const std::vector<PlaceMatch>& matches) {
+  Json a = Json::array();
+  for (const auto& m : matches) a.push_back({m.stamp, m.matched_stamp});
+  return a;
+}
+
+// Per place match, its error against the ground truth (null without a true pose at either stamp), and how many
+// were wrong (PlaceMatchError::wrong): "false_loops" / "wrong_merges". Empty without ground truth.
+void addMatchErrors(Json& j, const char* errors_key, const char* wrong_key,
+                    const std::vector<std::optional<PlaceMatchError>>& errors, bool judged) {
+  if (!judged) return;
+  Json a = Json::array();
+  int wrong = 0;
+  for (const auto& e : errors) {
+    if (!e) {
+      a.push_back(nullptr);
+      continue;
+    }
+    a.push_back({{"translation_m", e->translation_m}, {"rotation_deg", e->rotation_deg}, {"wrong", e->wrong()}});
+    wrong += e->wrong();
+  }
+  j[errors_key] = a;
+  j[wrong_key] = wrong;
+}
+
 Json dynamicJson(const SystemSettings& settings, const RunSummary& s) {
   Json j{{"enabled", settings.dynamic.enabled},
          {"detector", s.detector_source},
@@ -144,7 +170,7 @@ Json statsJson(const RunOptions& o, const SystemSettings& settings, const RunInp
            {"candidates", st.loop.candidates},
            {"rejected", st.loop.rejected},
            {"loops_closed", st.loop.loops_closed},
-           {"loop_keyframe_stamps", st.loop.loops},
+           {"loop_keyframe_stamps", matchStampsJson(st.loop.loops)},
            {"global_ba_runs", st.loop.global_ba_runs},
            {"global_ba_aborted", st.loop.global_ba_aborted},
            {"global_ba_ms", st.loop.global_ba_ms}}},
@@ -152,13 +178,15 @@ Json statsJson(const RunOptions& o, const SystemSettings& settings, const RunInp
           {{"maps", st.maps},
            {"maps_started", st.maps_started},
            {"maps_merged", st.loop.maps_merged},
-           {"merge_keyframe_stamps", st.loop.merges},
+           {"merge_keyframe_stamps", matchStampsJson(st.loop.merges)},
            {"longest_map", s.longest_map},
            {"longest_map_frames", s.longest_map_frames}}},
          {"deterministic", o.deterministic},
          {"preset", o.preset},
          {"dynamic", dynamicJson(settings, s)},
          {"lines", linesJson(settings, s)}};
+  addMatchErrors(j["loop"], "loop_errors", "false_loops", s.loop_errors, in.ground_truth.has_value());
+  addMatchErrors(j["atlas"], "merge_errors", "wrong_merges", s.merge_errors, in.ground_truth.has_value());
   if (in.ground_truth)
     j["ground_truth"] = {{"file", in.dataset.groundTruth()->string()},
                          {"format", in.ground_truth_bonn ? "bonn" : "tum"},

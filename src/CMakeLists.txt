@@ -82,6 +82,8 @@ add_library(ilslam_eval STATIC
   eval/bonn_groundtruth.cpp
   eval/plot_svg.cpp
   eval/kidnap_recovery.cpp
+  eval/pose_lookup.cpp
+  eval/place_match_error.cpp
 )
 if(ILSLAM_HAVE_OPENCV_RGBD)
   target_sources(ilslam_eval PRIVATE eval/odometry_baseline.cpp)

@@ -88,13 +88,13 @@ TEST(BenchTables, MediansSpreadsAndTheImprovementOverTheBaseline) {
   EXPECT_NE(summary.find("seq,aware,2,1,0.011,0.01,0.012,"), std::string::npos) << summary;
   const std::string cells = cellsCsv(r);
   EXPECT_EQ(std::count(cells.begin(), cells.end(), '\n'), 10) << cells;
-  EXPECT_NE(cells.find("seq,aware,3,0,,,,,,,,,,,,,,,,,,exit status 1: error: boom"), std::string::npos) << cells;
+  EXPECT_NE(cells.find("seq,aware,3,0,,,,,,,,,,,,,,,,,,,,exit status 1: error: boom"), std::string::npos) << cells;
   const Spread even = spreadOf({4, 1, std::nan(""), 2, 3});
   EXPECT_EQ(even.n, 4);
   EXPECT_DOUBLE_EQ(even.median, 2.5);
 }
 
-TEST(BenchTables, BackEndColumnsShowLoopsMapsMergesAndRelocalisations) {
+TEST(BenchTables, BackEndColumnsShowLoopsMapsMergesRelocalisationsAndTheWrongOnes) {
   Suite s;
   s.name = "backend";
   s.runs = 1;
@@ -114,20 +114,28 @@ TEST(BenchTables, BackEndColumnsShowLoopsMapsMergesAndRelocalisations) {
              cell("kidnap", "no-loop", 1, withBackEnd(0, 0, 0, 2, -1, 0)),  // no atlas entry: '-'
              cell("walk", "aware", 1, withBackEnd(0, 4, 4, 0, 1, 0)), cell("walk", "no-loop", 1, nullptr)};
   r.cells[2].stats["atlas"] = {{"maps", 1}, {"maps_merged", 0}};  // the name the Atlas writes now
+  // Judged against the ground truth: the kidnap run's loop was right and one of its two merges wrong.
+  r.cells[0].stats["loop"]["false_loops"] = 0;
+  r.cells[0].stats["atlas"]["wrong_merges"] = 1;
+  r.cells[2].stats["loop"]["false_loops"] = 0;
   const std::string md = markdownTables(s, r);
-  EXPECT_NE(md.find("## Back end: loops closed / loop candidates rejected / maps / merges / relocalisations"),
+  EXPECT_NE(md.find("## Back end: loops closed / of them false / loop candidates rejected / maps / merges / of them "
+                    "wrong / relocalisations"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("| kidnap | 1 / 6 / 3 / 2 / 2 | 0 / 0 / - / - / 2 |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| walk | 0 / 4 / 1 / 0 / 0 | - / - / - / - / - |"), std::string::npos) << md;
-  EXPECT_NE(md.find("| all runs: sums | 1 / 10 / 4 / 2 / 2 | 0 / 0 / - / - / 2 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| kidnap | 1 / 0 / 6 / 3 / 2 / 1 / 2 | 0 / - / 0 / - / - / - / 2 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| walk | 0 / 0 / 4 / 1 / 0 / - / 0 | - / - / - / - / - / - / - |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| all runs: sums | 1 / 0 / 10 / 4 / 2 / 1 / 2 | 0 / - / 0 / - / - / - / 2 |"), std::string::npos)
+      << md;
   EXPECT_NE(md.find("| sequences with a loop closed | 1 of 2 | 0 of 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| sequences with a false loop or a wrong merge | 1 of 2 | 0 of 1 |"), std::string::npos) << md;
   const std::string cells = cellsCsv(r);
-  EXPECT_NE(cells.find(",loops_closed,loop_candidates,loop_rejected,maps,merges,relocalisations,error\n"),
+  EXPECT_NE(cells.find(",loops_closed,loop_candidates,loop_rejected,maps,merges,relocalisations,false_loops,"
+                       "wrong_merges,error\n"),
             std::string::npos)
       << cells;
-  EXPECT_NE(cells.find(",1,7,6,3,2,2,\n"), std::string::npos) << cells;
-  EXPECT_NE(cells.find(",0,0,0,,,2,\n"), std::string::npos) << cells;
+  EXPECT_NE(cells.find(",1,7,6,3,2,2,0,1,\n"), std::string::npos) << cells;
+  EXPECT_NE(cells.find(",0,0,0,,,2,,,\n"), std::string::npos) << cells;
   EXPECT_NE(summaryCsv(s, r).find("loops_closed_median"), std::string::npos);
   // Without loop statistics (older runs) there is no back-end table.
   r.cells = {cell("kidnap", "aware", 1, stats(0.01, 0.005, 0.01))};

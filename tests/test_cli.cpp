@@ -182,6 +182,12 @@ TEST(Cli, RunWritesResultsAndSkipsUnreadableFrames) {
   }
   EXPECT_EQ(j["frames_skipped"].get<int>(), 1);
   EXPECT_GE(j["frames_tracked"].get<int>(), j["frames"].get<int>() - 1);
+  // With ground truth every loop and merge is judged (none here: a short run without a revisit), the counts in the
+  // keys `ilslam bench` reads.
+  EXPECT_EQ(j["loop"]["loop_errors"].size(), j["loop"]["loops_closed"].get<std::size_t>());
+  EXPECT_EQ(j["loop"]["false_loops"].get<int>(), 0);
+  EXPECT_EQ(j["atlas"]["merge_errors"].size(), j["atlas"]["maps_merged"].get<std::size_t>());
+  EXPECT_EQ(j["atlas"]["wrong_merges"].get<int>(), 0);
   // The settings written can be read back as settings.
   ASSERT_EQ(
       test::runCommand(cli() + " run --dataset " + seq.string() + " --settings " + (res / "settings.yaml").string() +

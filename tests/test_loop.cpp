@@ -7,6 +7,7 @@
 #include <random>
 
 #include "eval/ate.hpp"
+#include "eval/place_match_error.hpp"
 #include "helpers/sensor.hpp"
 #include "helpers/temp_dir.hpp"
 #include "ilslam/system.hpp"
@@ -73,6 +74,36 @@ TEST(LoopRansac, RecoversAKnownTransformWithOutliers) {
 // step, so the chain ends ~0.17 m away from where it started. One loop edge (last to first, the true relative pose)
 // and the pose graph spread that error over the chain: the end pose comes back near the truth and no single chain
 // edge takes more than a small share of the correction.
+// A place match is judged by its measured relative pose against the true one: right within the bounds, wrong
+// beyond either of them, and not judged where the truth has no pose near a keyframe's stamp.
+TEST(PlaceMatchError, JudgesTheMeasuredRelativePoseAgainstTheTruth) {
+  const Eigen::Isometry3d a = makePose(0.3, -0.1, {1.0, 0.2, 0.5}), b = makePose(-0.4, 0.2, {0.4, 0.1, 2.0});
+  const Trajectory truth = {StampedPose::fromIsometry(20.0, b), StampedPose::fromIsometry(10.0, a)};
+  const Eigen::Isometry3d b_in_a = a.inverse() * b;  // camera-to-world truth: the current camera in the matched one
+  Eigen::Isometry3d slightly_off = b_in_a, shifted = b_in_a, turned = b_in_a;
+  slightly_off.translation() += Eigen::Vector3d(0.01, 0, 0);
+  shifted.translation() += Eigen::Vector3d(0, 0.06, 0);
+  turned.linear() = turned.linear() * Eigen::AngleAxisd(4 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const auto e = placeMatchErrors({{20.0, 10.0, b_in_a},
+                                   {20.01, 10.0, slightly_off},
+                                   {20.0, 10.0, shifted},
+                                   {20.0, 10.0, turned},
+                                   {20.0, 15.0, b_in_a}},
+                                  truth);
+  ASSERT_EQ(e.size(), 5u);
+  ASSERT_TRUE(e[0] && e[1] && e[2] && e[3]);
+  EXPECT_NEAR(e[0]->translation_m, 0, 1e-9);
+  EXPECT_NEAR(e[0]->rotation_deg, 0, 1e-6);
+  EXPECT_FALSE(e[0]->wrong());
+  EXPECT_NEAR(e[1]->translation_m, 0.01, 1e-9);
+  EXPECT_FALSE(e[1]->wrong());
+  EXPECT_NEAR(e[2]->translation_m, 0.06, 1e-9);
+  EXPECT_TRUE(e[2]->wrong());
+  EXPECT_NEAR(e[3]->rotation_deg, 4, 1e-6);
+  EXPECT_TRUE(e[3]->wrong());
+  EXPECT_FALSE(e[4]);  // no true pose within 20 ms of 15 s
+}
+
 TEST(PoseGraph, SpreadsALoopErrorOverAChain) {
   const int n = 24;
   std::vector<Eigen::Isometry3d> truth;
@@ -255,8 +286,12 @@ TEST(LoopClosing, ClosesTheLoopOfARenderedWalkAroundTheRoomAndLowersAte) {
   EXPECT_GE(on_stats.loop.loops_closed, 1u);
   EXPECT_EQ(on_stats.loop.global_ba_runs, on_stats.loop.loops_closed);
   ASSERT_FALSE(on_stats.loop.loops.empty());
-  // The loop joins the end of the walk (after 20 s) to its beginning.
-  EXPECT_GT(on_stats.loop.loops.front().first - on_stats.loop.loops.front().second, 15.0);
+  // The loop joins the end of the walk (after 20 s) to its beginning, at the relative pose the truth has.
+  EXPECT_GT(on_stats.loop.loops.front().stamp - on_stats.loop.loops.front().matched_stamp, 15.0);
+  for (const auto& e : placeMatchErrors(on_stats.loop.loops, gt)) {
+    ASSERT_TRUE(e);
+    EXPECT_FALSE(e->wrong()) << 1000 * e->translation_m << " mm, " << e->rotation_deg << " deg";
+  }
   EXPECT_LT(ate_on, 0.6 * ate_off);
   EXPECT_LT(ate_on, kAteBound);
 }
@@ -315,7 +350,11 @@ TEST(Atlas, StartsANewMapAfterACutAndMergesItWhenTheStartIsSeenAgain) {
   EXPECT_GE(atlas.tracked_after_cut + 5, atlas.after_cut);
   EXPECT_GE(atlas.trajectory.size() + 6, atlas.fed);
   ASSERT_FALSE(atlas.stats.loop.merges.empty());
-  EXPECT_GT(atlas.stats.loop.merges.front().first - t0, 17.0);  // found on coming back, not before
+  EXPECT_GT(atlas.stats.loop.merges.front().stamp - t0, 17.0);  // found on coming back, not before
+  for (const auto& e : placeMatchErrors(atlas.stats.loop.merges, gt)) {
+    ASSERT_TRUE(e);
+    EXPECT_FALSE(e->wrong()) << 1000 * e->translation_m << " mm, " << e->rotation_deg << " deg";
+  }
   EXPECT_LT(ate, kAtlasAteBound);
   EXPECT_EQ(single.stats.maps_started, 0);
   EXPECT_LT(single.tracked_after_cut, atlas.tracked_after_cut - 20);  // 3 s predicted, then relocalised

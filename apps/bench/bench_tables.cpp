@@ -124,26 +124,31 @@ std::string rowsPerSequence(const Suite& suite, const BenchResult& r,
   return t;
 }
 
-// Loops closed / loop candidates rejected / maps / merges / relocalisations per cell (medians over the runs; '-'
-// where stats.json has no such entry), then the sums over every run of every sequence and how many sequences
-// closed a loop at all: on sequences without a revisit (suite false_loops) every closed loop is a false one.
-// Only when some run reports loop closing (stats.json "loop").
+// Loops closed / of them false / loop candidates rejected / maps / merges / of them wrong / relocalisations per cell
+// (medians over the runs; '-' where stats.json has no such entry: "false" and "wrong" need ground truth), then the
+// sums over every run of every sequence, how many sequences closed a loop at all, and in how many a loop or a merge
+// was wrong (its measured relative pose against the truth: eval/place_match_error.hpp). The real fr3 paths go back
+// and forth, so a sequence without a planned revisit can close a right loop. Only when some run reports loop
+// closing (stats.json "loop").
 std::string backEndTable(const Suite& suite, const BenchResult& r) {
   const bool any = std::any_of(r.cells.begin(), r.cells.end(), [](const CellResult& c) {
     return c.ok && c.stats.is_object() && c.stats.contains("loop");
   });
   if (!any) return "";
-  const std::vector<double CellFigures::*> fields = {&CellFigures::loops_closed, &CellFigures::loop_rejected,
-                                                     &CellFigures::maps, &CellFigures::merges,
-                                                     &CellFigures::relocalisations};
+  const std::vector<double CellFigures::*> fields = {
+      &CellFigures::loops_closed, &CellFigures::false_loops,  &CellFigures::loop_rejected,  &CellFigures::maps,
+      &CellFigures::merges,       &CellFigures::wrong_merges, &CellFigures::relocalisations};
   auto count = [](const Spread& s) { return s.n ? fmt::format("{:g}", s.median) : std::string("-"); };
-  std::string t = "\n## Back end: loops closed / loop candidates rejected / maps / merges / relocalisations\n\n" +
-                  methodColumnsHeader(suite) + rowsPerSequence(suite, r, [&](const auto& cells) {
-                    std::string cell;
-                    for (const auto field : fields) cell += (cell.empty() ? "" : " / ") + count(metric(cells, field));
-                    return cell;
-                  });
-  std::string sums = "| all runs: sums |", with_loops = "| sequences with a loop closed |";
+  std::string t =
+      "\n## Back end: loops closed / of them false / loop candidates rejected / maps / merges / of them wrong / "
+      "relocalisations\n\n" +
+      methodColumnsHeader(suite) + rowsPerSequence(suite, r, [&](const auto& cells) {
+        std::string cell;
+        for (const auto field : fields) cell += (cell.empty() ? "" : " / ") + count(metric(cells, field));
+        return cell;
+      });
+  std::string sums = "| all runs: sums |", with_loops = "| sequences with a loop closed |",
+              with_wrong = "| sequences with a false loop or a wrong merge |";
   for (const auto& m : suite.methods) {
     std::string cell;
     for (const auto field : fields) {
@@ -155,17 +160,23 @@ std::string backEndTable(const Suite& suite, const BenchResult& r) {
       cell += (cell.empty() ? "" : " / ") + (n ? fmt::format("{:g}", sum) : std::string("-"));
     }
     sums += " " + cell + " |";
-    int looped = 0, seen = 0;
+    int looped = 0, wrong = 0, seen = 0;
     for (const auto& q : suite.sequences) {
       const auto cells = cellsOf(r, q.name, m.name);
       if (std::none_of(cells.begin(), cells.end(), [](const CellResult* c) { return c->ok; })) continue;
       ++seen;
       looped += std::any_of(cells.begin(), cells.end(),
                             [](const CellResult* c) { return c->ok && figuresOf(c->stats).loops_closed > 0; });
+      wrong += std::any_of(cells.begin(), cells.end(), [](const CellResult* c) {
+        if (!c->ok) return false;
+        const CellFigures f = figuresOf(c->stats);
+        return f.false_loops > 0 || f.wrong_merges > 0;
+      });
     }
     with_loops += fmt::format(" {} of {} |", looped, seen);
+    with_wrong += fmt::format(" {} of {} |", wrong, seen);
   }
-  return t + sums + "\n" + with_loops + "\n";
+  return t + sums + "\n" + with_loops + "\n" + with_wrong + "\n";
 }
 
 // Relocalisation after each kidnap gap (stats.json "kidnaps"): per trial and method the seconds from the first
@@ -246,6 +257,8 @@ CellFigures figuresOf(const nlohmann::json& st) {
   f.merges = number(st, {"atlas", "merges"});
   if (!std::isfinite(f.merges)) f.merges = number(st, {"atlas", "maps_merged"});  // the name stats.json has now
   f.relocalisations = number(st, {"relocalisations"});
+  f.false_loops = number(st, {"loop", "false_loops"});
+  f.wrong_merges = number(st, {"atlas", "wrong_merges"});
   return f;
 }
 
@@ -267,17 +280,19 @@ std::string cellsCsv(const BenchResult& r) {
   std::string t =
       "sequence,method,run,ok,tracked_share,lost_events,ate_rmse_m,ate_std_m,rpe_trans_rmse_m,"
       "rpe_trans_std_m,rpe_rot_rmse_deg,point_line_share,ms_per_frame_median,lines_ms_per_frame,fps,"
-      "loops_closed,loop_candidates,loop_rejected,maps,merges,relocalisations,error\n";
+      "loops_closed,loop_candidates,loop_rejected,maps,merges,relocalisations,false_loops,wrong_merges,error\n";
   for (const auto& c : r.cells) {
-    const CellFigures f = c.ok ? figuresOf(c.stats) : CellFigures{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN,
-                                                                  kNaN, 0,    kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
-    t += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csvField(c.sequence),
+    const CellFigures f =
+        c.ok ? figuresOf(c.stats) : CellFigures{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN,
+                                                0,    kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+    t += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", csvField(c.sequence),
                      csvField(c.method), c.run, c.ok ? 1 : 0, csvNumber(f.tracked_share),
                      c.ok ? std::to_string(f.lost_events) : "", csvNumber(f.ate_rmse), csvNumber(f.ate_std),
                      csvNumber(f.rpe_rmse), csvNumber(f.rpe_std), csvNumber(f.rpe_rot_deg),
                      csvNumber(f.point_line_share), csvNumber(f.ms_per_frame), csvNumber(f.lines_ms), csvNumber(f.fps),
                      csvNumber(f.loops_closed), csvNumber(f.loop_candidates), csvNumber(f.loop_rejected),
-                     csvNumber(f.maps), csvNumber(f.merges), csvNumber(f.relocalisations), csvField(c.error));
+                     csvNumber(f.maps), csvNumber(f.merges), csvNumber(f.relocalisations), csvNumber(f.false_loops),
+                     csvNumber(f.wrong_merges), csvField(c.error));
   }
   return t;
 }
@@ -298,7 +313,9 @@ std::string summaryCsv(const Suite& suite, const BenchResult& r) {
       {"loop_rejected", &CellFigures::loop_rejected},
       {"maps", &CellFigures::maps},
       {"merges", &CellFigures::merges},
-      {"relocalisations", &CellFigures::relocalisations}};
+      {"relocalisations", &CellFigures::relocalisations},
+      {"false_loops", &CellFigures::false_loops},
+      {"wrong_merges", &CellFigures::wrong_merges}};
   for (const auto& [name, field] : fields) t += fmt::format(",{0}_median,{0}_min,{0}_max", name);
   t += "\n";
   for (const auto& q : suite.sequences)

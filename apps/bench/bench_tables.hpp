@@ -17,9 +17,11 @@ struct CellFigures {
   double point_line_share = 0, ms_per_frame = 0, lines_ms = 0, fps = 0;
   int lost_events = 0;
   // The back end: loop.loops_closed, loop.candidates, loop.rejected, atlas.maps, atlas.merges (or
-  // atlas.maps_merged), relocalisations
-  // (NaN when stats.json has no such entry, e.g. atlas.* of a build without the Atlas).
+  // atlas.maps_merged), relocalisations, and of the loops and merges those the ground truth calls wrong
+  // (loop.false_loops, atlas.wrong_merges) (NaN when stats.json has no such entry, e.g. atlas.* of a build without
+  // the Atlas, or the judgements of a run without ground truth).
   double loops_closed = 0, loop_candidates = 0, loop_rejected = 0, maps = 0, merges = 0, relocalisations = 0;
+  double false_loops = 0, wrong_merges = 0;
 };
 CellFigures figuresOf(const nlohmann::json& stats);
 

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "ilslam/pose.hpp"
 #include "ilslam/settings.hpp"
 
 namespace ilslam {
@@ -38,15 +39,23 @@ struct MappingStats {
   std::size_t lines_created = 0, lines_culled = 0, line_matches_added = 0;
 };
 
+// A verified place match of the back end (a loop, or a merge of two maps): the two keyframes' stamps and the pose of
+// the current keyframe in the matched keyframe's camera frame as the verification measured it, so that a run with
+// ground truth can tell a right match from a false one (eval/place_match_error.hpp).
+struct PlaceMatch {
+  double stamp = 0, matched_stamp = 0;
+  Eigen::Isometry3d current_in_matched = Eigen::Isometry3d::Identity();
+};
+
 struct LoopStats {
   std::size_t candidates = 0;  // consistent candidates that went to geometric verification
   std::size_t rejected = 0;    // of them, rejected by it
   std::size_t loops_closed = 0;
   std::size_t maps_merged = 0;  // verified matches between two maps of the atlas: the newer one merged
-  std::vector<std::pair<double, double>> merges;  // (current keyframe's stamp, matched keyframe's stamp) of each merge
+  std::vector<PlaceMatch> merges;
   std::size_t global_ba_runs = 0, global_ba_aborted = 0;
-  double global_ba_ms = 0;                       // total wall time of the finished global BAs (optimisation and merge)
-  std::vector<std::pair<double, double>> loops;  // (current keyframe's stamp, loop keyframe's stamp) of each loop
+  double global_ba_ms = 0;  // total wall time of the finished global BAs (optimisation and merge)
+  std::vector<PlaceMatch> loops;
 };
 
 // What a map depends on; written into the header, compared on load.

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "eval/pose_lookup.hpp"
+
 namespace ilslam {
 
 bool insideGap(const std::vector<FrameGap>& gaps, double first_stamp, double stamp) {
@@ -11,32 +13,12 @@ bool insideGap(const std::vector<FrameGap>& gaps, double first_stamp, double sta
   return std::any_of(gaps.begin(), gaps.end(), [t](const FrameGap& g) { return t >= g.start_s && t < g.end_s(); });
 }
 
-namespace {
-
-// The pose of `t` stamped within 20 ms of `stamp` (the nearest), if any.
-std::optional<Eigen::Isometry3d> poseAt(const Trajectory& t, double stamp) {
-  const auto it =
-      std::lower_bound(t.begin(), t.end(), stamp, [](const StampedPose& p, double s) { return p.timestamp < s; });
-  const StampedPose* best = nullptr;
-  if (it != t.end()) best = &*it;
-  if (it != t.begin() && (!best || stamp - (it - 1)->timestamp < best->timestamp - stamp)) best = &*(it - 1);
-  if (!best || std::abs(best->timestamp - stamp) > 0.02) return std::nullopt;
-  return best->isometry();
-}
-
-}  // namespace
-
 std::vector<GapRecovery> gapRecoveries(const std::vector<FrameGap>& gaps, double first_stamp,
                                        const std::vector<double>& frame_stamps,
                                        const std::vector<double>& relocalisation_stamps,
                                        const std::vector<double>& map_start_stamps, const Trajectory& estimate_in,
                                        const Trajectory& ground_truth_in) {
-  auto byStamp = [](Trajectory t) {
-    std::stable_sort(t.begin(), t.end(),
-                     [](const StampedPose& a, const StampedPose& b) { return a.timestamp < b.timestamp; });
-    return t;
-  };
-  const Trajectory estimate = byStamp(estimate_in), ground_truth = byStamp(ground_truth_in);
+  const Trajectory estimate = sortedByStamp(estimate_in), ground_truth = sortedByStamp(ground_truth_in);
   std::vector<FrameGap> sorted = gaps;
   std::sort(sorted.begin(), sorted.end(), [](const FrameGap& a, const FrameGap& b) { return a.start_s < b.start_s; });
   // The first stamp of `stamps` in [from, to).
@@ -61,8 +43,8 @@ std::vector<GapRecovery> gapRecoveries(const std::vector<FrameGap>& gaps, double
         const auto before = std::lower_bound(frame_stamps.begin(), frame_stamps.end(), first_stamp + r.gap.start_s);
         if (before != frame_stamps.begin()) {
           const double b = *(before - 1);
-          const auto eb = poseAt(estimate, b), er = poseAt(estimate, *s), gb = poseAt(ground_truth, b),
-                     gr = poseAt(ground_truth, *s);
+          const auto eb = poseNear(estimate, b), er = poseNear(estimate, *s), gb = poseNear(ground_truth, b),
+                     gr = poseNear(ground_truth, *s);
           if (eb && er && gb && gr)
             r.relocalisation_error_m =
                 ((eb->inverse() * *er).translation() - (gb->inverse() * *gr).translation()).norm();

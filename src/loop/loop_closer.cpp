@@ -479,6 +479,7 @@ bool LoopCloser::computeCorrection(const KeyFramePtr& kf) {
     match_kf_ = cand;
     merge_ = cand->mapId() != kf->mapId();
     corrected_T_cw_ = T_corr;
+    current_in_match_ = cand->pose() * T_corr.inverse();
     current_matches_ = std::move(kept);
     loop_points_ = std::move(loop_points);
     return true;
@@ -648,10 +649,10 @@ void LoopCloser::correctLoop(const KeyFramePtr& kf) {
     std::lock_guard<std::mutex> l(stats_mutex_);
     if (merge_) {
       ++stats_.maps_merged;
-      stats_.merges.emplace_back(kf->timestamp, match_kf_->timestamp);
+      stats_.merges.push_back({kf->timestamp, match_kf_->timestamp, current_in_match_});
     } else {
       ++stats_.loops_closed;
-      stats_.loops.emplace_back(kf->timestamp, match_kf_->timestamp);
+      stats_.loops.push_back({kf->timestamp, match_kf_->timestamp, current_in_match_});
     }
   }
   spdlog::info(

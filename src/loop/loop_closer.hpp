@@ -100,6 +100,7 @@ class LoopCloser {
   KeyFramePtr match_kf_;
   bool merge_ = false;  // match_kf_ is in another map than the current keyframe
   Eigen::Isometry3d corrected_T_cw_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d current_in_match_ = Eigen::Isometry3d::Identity();  // as verified, for the stats
   std::vector<MapPointPtr> current_matches_;
   std::vector<MapPointPtr> loop_points_;
   std::set<std::pair<std::uint64_t, std::uint64_t>> loop_edges_;  // (smaller id, larger id) of closed loops

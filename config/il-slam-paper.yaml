@@ -51,6 +51,7 @@ mapping:
   triangulation_neighbours: 10
   min_triangulated_depth_m: 0.5
   redundancy: 0.9
+  complete_each_keyframe: false
 loop:
   enabled: true
   min_keyframes: 10

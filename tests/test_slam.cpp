@@ -309,6 +309,57 @@ TEST(LocalMapper, CullsRecentPointsThatAreRarelyFoundOrObserved) {
   EXPECT_TRUE(LocalMapper::shouldCullRecentPoint(bad, 0, 3));
 }
 
+// Six keyframes waiting at once, each seeing the same 200 points: ORB-SLAM's rule skips fusion, local BA and
+// keyframe culling for a keyframe while the next one waits, so only the last gets its BA; with
+// mapping.complete_each_keyframe every keyframe from the third on gets one, as in a --deterministic run.
+TEST(LocalMapper, CompleteEachKeyFrameRunsTheLocalBaOfEveryKeyFrameWhileOthersWait) {
+  auto run = [](bool complete) {
+    const SensorModel sensor = test::fr3Sensor();
+    Map map;
+    MappingSettings settings;
+    settings.complete_each_keyframe = complete;
+    LocalMapper mapper(map, settings, false);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> ux(-1.0, 1.0), uy(-0.8, 0.8), uz(2.0, 3.0);
+    std::vector<Eigen::Vector3d> world;
+    for (int i = 0; i < 200; ++i) world.emplace_back(ux(rng), uy(rng), uz(rng));
+    std::vector<MapPointPtr> points;
+    for (int k = 0; k < 6; ++k) {
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.translation() = Eigen::Vector3d(-0.05 * k, 0, 0);
+      std::vector<cv::KeyPoint> keys;
+      std::vector<float> depth;
+      for (const auto& X : world) {
+        const Eigen::Vector3d x = T * X;
+        const Eigen::Vector2d uv = sensor.camera.project(x);
+        keys.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()), 31.f);
+        depth.push_back(static_cast<float>(x.z()));
+      }
+      Frame f(k, k, keys, cv::Mat::zeros(static_cast<int>(keys.size()), 32, CV_8U), depth, &sensor);
+      f.T_cw = T;
+      auto kf = std::make_shared<KeyFrame>(map.nextKeyFrameId(), f);
+      if (k == 0) {
+        kf->setAnchor(true);
+        for (std::size_t i = 0; i < world.size(); ++i) {
+          points.push_back(std::make_shared<MapPoint>(map.nextMapPointId(), world[i], kf.get()));
+          points.back()->addObservation(kf.get(), i);
+          map.addMapPoint(points.back());
+        }
+      }
+      for (std::size_t i = 0; i < points.size(); ++i) kf->addMapPoint(points[i], i);
+      mapper.insertKeyFrame(kf);
+    }
+    mapper.processQueued();
+    return mapper.stats();
+  };
+  const MappingStats skipping = run(false), complete = run(true);
+  EXPECT_EQ(skipping.keyframes_processed, 6u);
+  EXPECT_EQ(skipping.ba_runs, 1u);  // the last keyframe's, with nothing waiting
+  EXPECT_EQ(complete.keyframes_processed, 6u);
+  EXPECT_GE(complete.ba_runs, 3u);
+  EXPECT_EQ(complete.ba_aborted, 0u);
+}
+
 TEST(System, TracksAShortStaticSequenceAccurately) {
   const auto dir = staticSequence();
   const auto ds = TumDataset::open(dir);

@@ -194,7 +194,12 @@ struct MappingSettings {
   double min_triangulated_depth_m = 0.5;
   std::size_t ba_window = 20;
   double redundancy = 0.9;  // a keyframe whose points are 90 % seen by 3 other keyframes is culled
-  LineSettings lines;       // matching of map lines into new keyframes
+  // Threaded mode: finish every keyframe (fusion, local BA, keyframe culling) even when the next one is waiting,
+  // instead of skipping those steps and aborting the BA as ORB-SLAM does: each keyframe is mapped as a
+  // --deterministic run maps it (tracking waits through its back-pressure, tracking.max_queued_keyframes). Off: not
+  // more accurate on the tuning split, and 19 % slower (docs/generalisation.md, "Threaded runs on the tuning split").
+  bool complete_each_keyframe = false;
+  LineSettings lines;  // matching of map lines into new keyframes
   LineOptimisation line_optimisation;
 };
 

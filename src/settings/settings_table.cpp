@@ -98,6 +98,9 @@ std::vector<Setting> declare() {
            "points triangulated from keypoints without depth nearer than this are not made (mismatches; 0: any)"),
       real("mapping", "redundancy", ILSLAM_FIELD(mapping.redundancy), aboveZero(1), "",
            "a keyframe whose points are this share seen by 3 others is culled"),
+      boolean("mapping", "complete_each_keyframe", ILSLAM_FIELD(mapping.complete_each_keyframe),
+              "threaded: fuse, local BA and cull for every keyframe even when the next one waits (no skipping, no "
+              "abort)"),
       // loop: LoopSettings (docs/slam.md "Loop closing")
       boolean("loop", "enabled", ILSLAM_FIELD(loop.enabled),
               "loop closing: detection by bag of words, SE(3) verification, pose graph, global BA (needs the "

@@ -5,8 +5,6 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include <tuple>
-
 #include "run_frames.hpp"
 #include "run_inputs.hpp"
 #include "run_metrics.hpp"
@@ -56,17 +54,18 @@ void printSummary(const RunSummary& s) {
   if (st.maps_started > 0)
     std::printf("atlas: %d maps started after losses, %zu merged, %d maps now; the longest has %zu frames\n",
                 st.maps_started, st.loop.maps_merged, st.maps, s.longest_map_frames);
-  for (const auto& [what, matches, errors] : {std::tuple{"loop closed", &st.loop.loops, &s.loop_errors},
-                                              std::tuple{"maps merged", &st.loop.merges, &s.merge_errors}})
-    for (std::size_t k = 0; k < matches->size(); ++k) {
-      const auto& m = (*matches)[k];
-      std::string judged;
-      if (k < errors->size() && (*errors)[k])
-        judged =
-            fmt::format(": {:.0f} mm, {:.1f} deg from the true relative pose{}", 1000 * (*errors)[k]->translation_m,
-                        (*errors)[k]->rotation_deg, (*errors)[k]->wrong() ? " (wrong)" : "");
-      std::printf("%s: t %.2f s with t %.2f s%s\n", what, m.stamp, m.matched_stamp, judged.c_str());
+  auto printMatches = [](const char* what, const std::vector<PlaceMatch>& matches,
+                         const std::vector<std::optional<PlaceMatchError>>& errors) {
+    for (std::size_t k = 0; k < matches.size(); ++k) {
+      const auto* e = k < errors.size() && errors[k] ? &*errors[k] : nullptr;
+      const std::string judged = e ? fmt::format(": {:.0f} mm, {:.1f} deg from the true relative pose{}",
+                                                 1000 * e->translation_m, e->rotation_deg, e->wrong() ? " (wrong)" : "")
+                                   : std::string();
+      std::printf("%s: t %.2f s with t %.2f s%s\n", what, matches[k].stamp, matches[k].matched_stamp, judged.c_str());
     }
+  };
+  printMatches("loop closed", st.loop.loops, s.loop_errors);
+  printMatches("maps merged", st.loop.merges, s.merge_errors);
   for (const auto& g : s.kidnaps) {
     std::string how = "no frame after it";
     if (g.relocalised_after_s)

@@ -4,7 +4,6 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
-#include <utility>
 #include <vector>
 
 #include "ilslam/pose.hpp"

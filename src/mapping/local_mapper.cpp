@@ -185,18 +185,15 @@ void LocalMapper::process(const KeyFramePtr& kf) {
   if (!kf->lines.empty()) cullRecentLines(kf);
   createNewPoints(kf);
   if (!kf->lines.empty()) searchLinesByProjection(kf);
-  // A keyframe waiting: skip what the next keyframe's processing will do again (ORB-SLAM's rule), unless every
-  // keyframe is to be completed.
-  auto nothingWaiting = [&] { return settings_.complete_each_keyframe || queued() == 0; };
-  if (nothingWaiting()) fuseWithNeighbours(kf);
-  if (nothingWaiting() && map_.keyFrameCount() > 2) {
+  if (!skipForWaitingKeyFrame()) fuseWithNeighbours(kf);
+  if (!skipForWaitingKeyFrame() && map_.keyFrameCount() > 2) {
     const BundleResult r = runBundleAdjustment(
         buildLocalWindow(kf.get(), settings_.ba_window, true, settings_.line_optimisation), map_, &abort_ba_);
     std::lock_guard<std::mutex> l(stats_mutex_);
     ++stats_.ba_runs;
     stats_.ba_aborted += r.aborted;
   }
-  if (nothingWaiting()) cullKeyFrames(kf);
+  if (!skipForWaitingKeyFrame()) cullKeyFrames(kf);
   kf->setNotErase(false);
   {
     std::lock_guard<std::mutex> l(stats_mutex_);
@@ -289,7 +286,7 @@ void LocalMapper::createNewPoints(const KeyFramePtr& kf) {
   const Eigen::Vector3d c1 = T1.inverse().translation();
   std::size_t created = 0;
   for (KeyFrame* nb : kf->bestCovisible(settings_.triangulation_neighbours)) {
-    if (!settings_.complete_each_keyframe && queued() > 0) break;
+    if (skipForWaitingKeyFrame()) break;
     if (nb->isBad()) continue;
     const Eigen::Isometry3d T2 = nb->pose();
     const Eigen::Vector3d c2 = T2.inverse().translation();

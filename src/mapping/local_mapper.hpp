@@ -62,6 +62,9 @@ class LocalMapper {
   void createNewPoints(const KeyFramePtr& kf);
   void fuseWithNeighbours(const KeyFramePtr& kf);
   void cullKeyFrames(const KeyFramePtr& kf);
+  // A keyframe waits, so the one being processed skips what the next one's processing does again (ORB-SLAM's rule);
+  // never with MappingSettings::complete_each_keyframe.
+  bool skipForWaitingKeyFrame() const { return !settings_.complete_each_keyframe && queued() > 0; }
   // Map lines of the neighbouring keyframes projected into the new keyframe and matched to its lines.
   void searchLinesByProjection(const KeyFramePtr& kf);
   // Lines created recently are culled when rarely matched: found in under 25 % of the Point-Line frames that
